@@ -1,0 +1,27 @@
+file(GLOB_RECURSE ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER ARENA_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
+
+add_library(arena_core STATIC ${ARENA_SOURCES})
+target_include_directories(arena_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(arena_core PUBLIC ARENA_GIT_COMMIT="${ARENA_GIT_COMMIT}"
+  ARENA_VERSION="${PROJECT_VERSION}")
+target_link_libraries(arena_core PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp spdlog::spdlog OpenMP::OpenMP_CXX)
+
+add_executable(arena src/main.cpp)
+target_link_libraries(arena PRIVATE arena_core CLI11::CLI11)
+
+if(ARENA_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB ARENA_TESTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
+  foreach(test_source ${ARENA_TESTS_SOURCES})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    add_executable(${test_name} ${test_source})
+    target_link_libraries(${test_name} PRIVATE arena_core GTest::gtest_main)
+    target_compile_definitions(${test_name} PRIVATE ARENA_BINARY="$<TARGET_FILE:arena>"
+      ARENA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    add_dependencies(${test_name} arena)
+    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endif()

@@ -1,0 +1,139 @@
+#pragma once
+// Isolated-boundary (non-periodic) octree self-gravity (PHYSICS.md §4).
+//
+// Barnes-Hut with monopole + traceless quadrupole moments about each node's centre of mass.
+//
+// Tree: Morton (21 bits per axis) sort of the positions into an index permutation; the caller's
+// arrays are never reordered. Nodes are stored in depth-first order with a "next" (skip) index, so
+// the walk is stackless. Every node keeps the tight bounding box of its particles.
+//
+// Walk: targets are processed in groups (the largest tree nodes with <= group_size particles); the
+// tree is walked once per group that holds an active target. A node is approximated by its
+// multipole only if
+//   (1) dist(com, group box) > b_max / theta, where b_max is the distance from the node's centre of
+//       mass to the farthest corner of its bounding box (Salmon & Warren 1994 "b_max" criterion),
+//   (2) dist(node box, group box) >= H_g, so no pair it stands for can lie inside the softening
+//       support (those pairs are summed directly with the softened kernel), and
+//   (3) it holds at least min_multipole_count particles (tiny nodes are cheaper summed directly).
+// Whether a node is opened depends only on the tree and on the group, never on which other targets
+// are active, so a particle's acceleration is the same whatever the active set. Each target's sum
+// is done by one thread in walk order: results do not depend on the number of threads.
+//
+// Potentials exclude the self-interaction (no -G m_i / eps term), so
+// 0.5 * sum_i m_i pot_i is the potential energy.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "gravity/softening.hpp"
+
+namespace arena::gravity {
+
+struct GravityParams {
+  double G = 1.0;
+  double plummer_softening = 0.001;  // Plummer-equivalent eps; support H_g = 3 eps
+  double theta = 0.7;                // opening angle; RMS relative force error ~2e-4 on Evrard 32^3
+  int leaf_size = 8;                 // max particles per leaf
+  int group_size = 32;               // max particles per target group (one walk per group)
+  int min_multipole_count = 3;       // nodes with fewer particles are always summed directly
+};
+
+/// Interaction counters of the last compute() call.
+struct GravityCounters {
+  std::size_t particle_particle = 0;  // target-particle pairs summed directly
+  std::size_t particle_multipole = 0; // target-node multipole evaluations
+  std::size_t targets = 0;
+  std::size_t groups_walked = 0;
+};
+
+class TreeGravity {
+ public:
+  explicit TreeGravity(GravityParams params = {});
+
+  /// Builds the tree from scratch: O(N log N). Call when the particles have moved far.
+  void build(std::span<const Vec3> pos, std::span<const double> mass);
+
+  /// Keeps the tree topology and the permutation of the last build() and recomputes every node's
+  /// bounding box and moments from the new positions and masses: O(N). The forces stay exactly as
+  /// accurate as after a build (the opening tests use the refreshed boxes); only the cost grows as
+  /// the nodes get looser. pos.size() must equal the size given to build().
+  void refit(std::span<const Vec3> pos, std::span<const double> mass);
+
+  /// Sum of node radii (b_max) now over their sum at the last build(); 1 right after a build.
+  /// A refitted tree whose ratio has grown past ~1.3 is worth rebuilding.
+  double looseness() const { return build_radius_sum_ > 0 ? radius_sum_ / build_radius_sum_ : 1.0; }
+
+  /// Accelerations and (specific) potentials of the listed targets (indices into the arrays given
+  /// to build/refit). Writes acc[i] and pot[i] for those i only; acc and pot must have size N.
+  /// Not safe to call concurrently on the same object (it updates the counters).
+  void compute(std::span<const std::size_t> targets, std::span<Vec3> acc,
+               std::span<double> pot) const;
+
+  /// compute() for every particle.
+  void compute_all(std::span<Vec3> acc, std::span<double> pot) const;
+
+  /// Total interactions (particle-particle + particle-multipole) of the last compute().
+  std::size_t interactions() const {
+    return counters_.particle_particle + counters_.particle_multipole;
+  }
+  const GravityCounters& counters() const { return counters_; }
+
+  const GravityParams& params() const { return params_; }
+  std::size_t size() const { return n_; }
+  std::size_t node_count() const { return nodes_.size(); }
+  std::size_t group_count() const { return groups_.size(); }
+
+ public:
+  struct Scratch;  // per-thread interaction lists (tree_gravity.cpp)
+
+ private:
+  struct Node {
+    double cx, cy, cz, m;                  // centre of mass, mass
+    double qxx, qxy, qxz, qyy, qyz, qzz;   // traceless quadrupole sum m (3 d d - d^2 I)
+    double lo[3], hi[3];                   // tight bounding box
+    double bmax2;                          // squared distance com -> farthest box corner
+    std::uint32_t begin, end;              // particle range in sorted order
+    std::uint32_t next;                    // index of the node after this subtree
+    std::uint32_t leaf;                    // 1 if leaf
+  };
+
+  std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int level, bool in_group);
+  void load_sorted(std::span<const Vec3> pos, std::span<const double> mass);
+  void compute_moments();
+  void walk_group(std::uint32_t group_node, const std::uint32_t* tgt, std::size_t nt,
+                  std::span<Vec3> acc, std::span<double> pot, GravityCounters& cnt,
+                  Scratch& scratch) const;
+
+  GravityParams params_;
+  SofteningKernel kernel_;
+  std::size_t n_ = 0;
+  std::vector<std::uint64_t> keys_;        // sorted Morton keys
+  std::vector<std::uint32_t> perm_;        // sorted position -> caller index
+  std::vector<std::uint32_t> rank_;        // caller index -> sorted position
+  std::vector<double> sx_, sy_, sz_, sm_;  // sorted positions and masses
+  std::vector<Node> nodes_;
+  std::vector<std::uint32_t> groups_;      // node index of each group
+  std::vector<std::uint32_t> group_of_;    // sorted position -> group id
+  std::size_t max_group_count_ = 0;
+  double radius_sum_ = 0, build_radius_sum_ = 0;
+  mutable GravityCounters counters_;
+  mutable std::vector<std::uint32_t> group_fill_, group_start_, target_list_, active_groups_;
+};
+
+/// Reference O(N * targets) direct summation with the same softened kernel (self-term excluded).
+/// Writes acc[i], pot[i] for the listed targets only. OpenMP over targets; each target's sum runs
+/// over the sources in index order. Returns the number of pair interactions.
+std::size_t direct_summation(std::span<const Vec3> pos, std::span<const double> mass,
+                             std::span<const std::size_t> targets, const GravityParams& params,
+                             std::span<Vec3> acc, std::span<double> pot);
+
+/// Potential energy 0.5 * sum_i m_i pot_i (pot from compute()/direct_summation(), all particles).
+double potential_energy(std::span<const double> mass, std::span<const double> pot);
+
+/// Gravity time step (PHYSICS §4, SWIFT gravity_compute_timestep_self):
+/// dt = sqrt(2 eta_g eps / |a_grav + a_hydro|); +infinity if the acceleration is zero.
+double gravity_timestep(const Vec3& a_total, double eta_g = 0.025, double plummer_eps = 0.001);
+
+}  // namespace arena::gravity

@@ -1,0 +1,164 @@
+#pragma once
+// Density-based SPH with the fixed Monaghan viscosity: DU (density-energy, SWIFT "minimal",
+// PHYSICS.md 2.1) and DA (density-entropy, SWIFT "gadget2", 2.2). The two differ only in the
+// thermal variable, so one template serves both, with a policy type per variable.
+#include <cmath>
+#include <string_view>
+#include <vector>
+
+#include "hydro/sph_common.hpp"
+#include "io/output_field.hpp"
+
+namespace arena {
+
+struct DensitySphPart : sph::SphPart {
+  double f_gradh = 1;     // grad-h factor f_i (paper eq. 7)
+  double thermal = 0;     // predicted u (DU) or A (DA)
+  double thermal_full = 0;
+  double dthermal_dt = 0;
+};
+
+// DU: the thermal variable is u; P = (gamma - 1) rho u.
+struct EnergyVariable {
+  static constexpr std::string_view scheme_name = "du";
+  static constexpr std::string_view description = "Density-Energy SPH (SWIFT Minimal), fixed viscosity";
+  static double pressure(double rho, double u) { return (hydro_gamma - 1.0) * rho * u; }
+  static double internal_energy(double rho, double u) { (void)rho; return u; }
+  static double from_internal_energy(double rho, double u) { (void)rho; return u; }
+};
+
+// DA: the thermal variable is A = P / rho^gamma; only viscosity changes it.
+struct EntropyVariable {
+  static constexpr std::string_view scheme_name = "da";
+  static constexpr std::string_view description = "Density-Entropy SPH (SWIFT Gadget2), fixed viscosity";
+  static double pressure(double rho, double A) { return A * std::pow(rho, hydro_gamma); }
+  static double internal_energy(double rho, double A) {
+    return A * std::pow(rho, hydro_gamma - 1.0) / (hydro_gamma - 1.0);
+  }
+  static double from_internal_energy(double rho, double u) {
+    return (hydro_gamma - 1.0) * u / std::pow(rho, hydro_gamma - 1.0);
+  }
+};
+
+template <class Variable>
+struct DensitySph {
+  using Part = DensitySphPart;
+  static constexpr std::string_view name = Variable::scheme_name;
+  static constexpr std::string_view description = Variable::description;
+  static constexpr bool has_gradient_loop = false;
+  static constexpr bool is_entropy = std::is_same_v<Variable, EntropyVariable>;
+
+  struct Params {
+    sph::ViscosityParams viscosity;
+  };
+  static Params read_params(ParameterFile& file) { return {sph::ViscosityParams::read(file, 0.8)}; }
+
+  // The IC gives u; DA converts it to A after the first density estimate.
+  static void init_from_ic(Part& p, double u) {
+    p.thermal = p.thermal_full = u;
+    p.dthermal_dt = 0;
+  }
+  static void after_first_density(Part& p) {
+    if constexpr (is_entropy) {
+      p.thermal_full = Variable::from_internal_energy(p.rho, p.thermal_full);
+      p.thermal = p.thermal_full;
+    }
+  }
+
+  static void density_reset(Part& p) { sph::density_reset(p); }
+  static void density_self(Part& p, double w0, double dw0_dh) { sph::density_self_common(p, w0, dw0_dh); }
+  static void density_pair(Part& pi, const Part& pj, const DensityPair& pair) {
+    sph::density_pair_common(pi, pj, pair);
+  }
+  static void density_finish(Part& p, const DensityContext& ctx) {
+    sph::density_finish_common(p);
+    // Paper eq. 7 with HEAD's guards translated to it (PHYSICS.md 1.5).
+    const double bracket = p.h / (3.0 * p.rho) * p.drho_dh;
+    p.f_gradh = (ctx.at_h_max || bracket < -0.9999) ? 1.0 : 1.0 / (1.0 + bracket);
+  }
+
+  static void update_eos(Part& p) {
+    p.P = Variable::pressure(p.rho, p.thermal);
+    p.c = p.rho > 0 ? std::sqrt(hydro_gamma * p.P / p.rho) : 0.0;
+  }
+  static void prepare_force(Part& p, const Params& params, double /*dt_current*/) {
+    update_eos(p);
+    p.balsara = sph::balsara(p, params.viscosity.alpha);
+  }
+
+  static void force_reset(Part& p) {
+    p.a_hydro = {};
+    p.dthermal_dt = 0;
+    p.dh_dt = 0;
+    p.v_sig = p.c;
+  }
+
+  // One side of the symmetric force pair (PHYSICS.md 2.0-2.2).
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
+    const Vec3 v_ij = pi.v - pj.v;
+    const double P_over_rho2_i = pi.f_gradh * pi.P / (pi.rho * pi.rho);
+    const double P_over_rho2_j = pj.f_gradh * pj.P / (pj.rho * pj.rho);
+    const double gi = pair.dWi_dr * pair.r_inv;  // grad_i W_i = gi dx
+    const double gj = pair.dWj_dr * pair.r_inv;  // grad_i W_j = gj dx
+    const double g_mean = 0.5 * (gi + gj);
+    const auto visc = sph::viscosity(pi, pj, v_ij, pair, pi.balsara + pj.balsara);
+    const double dvdx = dot(v_ij, pair.dx);
+
+    const double acc = -pj.m * (P_over_rho2_i * gi + P_over_rho2_j * gj + visc.nu * g_mean);
+    pi.a_hydro += acc * pair.dx;
+    const double visc_heating = 0.5 * pj.m * visc.nu * dvdx * g_mean;
+    if constexpr (is_entropy) {
+      pi.dthermal_dt += visc_heating;  // scaled to dA/dt in end_force
+    } else {
+      pi.dthermal_dt += pj.m * P_over_rho2_i * dvdx * gi + visc_heating;
+    }
+    pi.dh_dt -= pj.m / pj.rho * dvdx * gi;
+    pi.v_sig = std::max(pi.v_sig, visc.v_sig);
+  }
+
+  static void end_force(Part& p) {
+    p.dh_dt *= p.h / 3.0;
+    if constexpr (is_entropy) p.dthermal_dt *= (hydro_gamma - 1.0) / std::pow(p.rho, hydro_gamma - 1.0);
+  }
+
+  static double timestep(const Part& p, const Params&, double cfl, double kernel_gamma) {
+    return sph::cfl_timestep(p, cfl, kernel_gamma);
+  }
+
+  static void kick(Part& p, double dt) {
+    p.v_full += (p.a_hydro + p.a_grav) * dt;
+    sph::kick_thermal(p.thermal_full, p.dthermal_dt, dt);
+  }
+  static void reset_predicted(Part& p) {
+    p.v = p.v_full;
+    p.thermal = p.thermal_full;
+    update_eos(p);
+  }
+  static void drift(Part& p, double dt) {
+    p.v += (p.a_hydro + p.a_grav) * dt;
+    sph::drift_h_and_density(p, dt);
+    p.thermal = std::max(p.thermal + p.dthermal_dt * dt, 0.0);
+    update_eos(p);
+  }
+
+  static double internal_energy(const Part& p) { return Variable::internal_energy(p.rho, p.thermal); }
+  static double pressure(const Part& p) { return p.P; }
+
+  static std::vector<OutputField<Part>> output_fields() {
+    std::vector<OutputField<Part>> fields = {
+        {"VelocityDivergences", "Velocity divergence from the density loop", units::inverse_time, 1,
+         [](const Part& p, double* out) { out[0] = p.div_v; }},
+        {"BalsaraSwitch", "Balsara factor times the viscosity alpha", units::none, 1,
+         [](const Part& p, double* out) { out[0] = p.balsara; }},
+    };
+    if constexpr (is_entropy)
+      fields.push_back({"Entropies", "Entropic function A = P / rho^gamma", units::entropy, 1,
+                        [](const Part& p, double* out) { out[0] = p.thermal; }});
+    return fields;
+  }
+};
+
+using DensityEnergy = DensitySph<EnergyVariable>;
+using DensityEntropy = DensitySph<EntropyVariable>;
+
+}  // namespace arena

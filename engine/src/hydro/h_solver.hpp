@@ -1,0 +1,104 @@
+#pragma once
+// The smoothing-length solve of PHYSICS.md 1.4 (SWIFT runner_do_ghost), shared by every scheme:
+// Newton-Raphson on f(h) = h^3 n(h) - eta^3 with a bracket, the [h/2, 2h] clamp, bisection in
+// volume when Newton only swaps the bracket ends, the no-neighbour doubling and the h_max cap.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "kernels/kernels.hpp"
+
+namespace arena {
+
+struct NeighbourEntry {
+  std::uint32_t j;
+  Vec3 dx;    // x_i - x_j
+  double r2;
+};
+
+struct HSolverParams {
+  double eta = 1.2348;
+  double tolerance = 1e-4;
+  double h_max = std::numeric_limits<double>::infinity();
+  double h_min = 0;
+  int max_iterations = 30;
+};
+
+struct HSolveResult {
+  double h;
+  double n, dn_dh;  // number density and its h-derivative at h, self term included
+  bool at_h_max;
+  bool converged;
+  int iterations;
+};
+
+// Number density n(h) and dn/dh over the entries within H = gamma h, with the self term.
+// `neighbour_sum` receives the sum over j != i alone (the no-neighbour test).
+template <kernels::Kernel K>
+inline void number_density(const std::vector<NeighbourEntry>& list, double h, double& n, double& dn_dh,
+                           double& neighbour_sum) {
+  const double h_inv = 1.0 / h;
+  const double H2 = K::gamma * K::gamma * h * h;
+  double sum = 0, dsum = 0;
+  for (const auto& e : list) {
+    if (e.r2 >= H2) continue;
+    const auto W = kernels::evaluate<K>(std::sqrt(e.r2), h_inv);
+    sum += W.w;
+    dsum += W.dw_dh;
+  }
+  const double w0 = kernels::self_value<K>(h_inv);
+  neighbour_sum = sum;
+  n = w0 + sum;
+  dn_dh = dsum - 3.0 * w0 * h_inv;
+}
+
+// Solves for h. `ensure_radius(R)` must make `list` hold every neighbour within R (the engine
+// re-collects with a margin when the support outgrows what it gathered). `correction` scales n
+// and dn/dh (GIZMO's w_corr; 1 for SPH).
+template <kernels::Kernel K, class EnsureRadius>
+HSolveResult solve_smoothing_length(double h, std::vector<NeighbourEntry>& list, const HSolverParams& params,
+                                    EnsureRadius&& ensure_radius, double correction = 1.0) {
+  const double target = params.eta * params.eta * params.eta;
+  double left = 0, right = params.h_max;
+  h = std::clamp(h, params.h_min > 0 ? params.h_min : 0.0, params.h_max);
+  double n = 0, dn_dh = 0;
+  for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
+    ensure_radius(K::gamma * h);
+    double neighbour_sum;
+    number_density<K>(list, h, n, dn_dh, neighbour_sum);
+    n *= correction;
+    dn_dh *= correction;
+    const double h3 = h * h * h;
+    double h_new;
+    if (neighbour_sum < 1e-5 * kernels::self_value<K>(1.0 / h)) {
+      h_new = 2.0 * h;  // no neighbours: grow, no bracket update
+    } else {
+      const double f = h3 * n - target;
+      if (f < 0) left = std::max(left, h);
+      if (f > 0) right = std::min(right, h);
+      if (h >= params.h_max && f < 0) return {h, n, dn_dh, true, true, iteration};
+      const double f_prime = h3 * dn_dh + 3.0 * h * h * n;
+      h_new = f_prime != 0 ? h - f / f_prime : h;
+      h_new = std::clamp(h_new, 0.5 * h, 2.0 * h);
+      h_new = std::clamp(h_new, left, std::max(left, right));
+    }
+    if (std::abs(h_new - h) <= params.tolerance * h) return {h, n, dn_dh, false, true, iteration};
+    if ((h_new == left && h == right) || (h_new == right && h == left))
+      h = std::cbrt(0.5 * (left * left * left + right * right * right));
+    else
+      h = h_new;
+    if (params.h_min > 0 && h < params.h_min) h = params.h_min;
+    if (h >= params.h_max) {
+      h = params.h_max;
+      ensure_radius(K::gamma * h);
+      double neighbour_sum_at_max;
+      number_density<K>(list, h, n, dn_dh, neighbour_sum_at_max);
+      return {h, n * correction, dn_dh * correction, true, true, iteration};
+    }
+  }
+  return {h, n, dn_dh, false, false, params.max_iterations};
+}
+
+}  // namespace arena

@@ -1,0 +1,176 @@
+#pragma once
+// Pressure-Energy SPH (Hopkins 2013; SWIFT "pressure-energy"; PHYSICS.md 2.3) with the fixed
+// Monaghan viscosity and Balsara switch. The smoothed pressure P-bar drives the force, and the
+// "smoothed" sound speed c = sqrt(gamma P-bar / rho) (eq. 12, pitfall 6.1) drives v_sig and dt.
+#include <cmath>
+#include <string_view>
+#include <vector>
+
+#include "hydro/sph_common.hpp"
+#include "io/output_field.hpp"
+
+namespace arena {
+
+struct PressureEnergyPart : sph::SphPart {
+  double u = 0, u_full = 0, du_dt = 0;
+  double dP_dh = 0;        // d P-bar / dh
+  double gradh_F = 0;      // F_i of PHYSICS.md 2.3: f_ij = 1 - F_i / (m_j u_j)
+};
+
+namespace pu {
+
+struct Params {
+  sph::ViscosityParams viscosity;
+  bool u_change_timestep = true;  // SWIFT@2019 |0.1 u / du/dt| condition (PHYSICS.md 2.3)
+};
+
+inline Params read_params(ParameterFile& file, double default_alpha) {
+  Params params;
+  params.viscosity = sph::ViscosityParams::read(file, default_alpha);
+  params.u_change_timestep = file.get_bool("SPH.u_change_timestep", true);
+  return params;
+}
+
+template <class Part>
+void density_reset(Part& p) {
+  sph::density_reset(p);
+  p.P = 0;
+  p.dP_dh = 0;
+}
+template <class Part>
+void density_self(Part& p, double w0, double dw0_dh) {
+  sph::density_self_common(p, w0, dw0_dh);
+  p.P += p.m * p.u * w0;
+  p.dP_dh += p.m * p.u * dw0_dh;
+}
+// P-bar of eq. 8 from the neighbours' predicted u.
+template <class Part>
+void density_pair(Part& pi, const Part& pj, const DensityPair& pair) {
+  sph::density_pair_common(pi, pj, pair);
+  pi.P += pj.m * pj.u * pair.Wi.w;
+  pi.dP_dh += pj.m * pj.u * pair.Wi.dw_dh;
+}
+template <class Part>
+void density_finish(Part& p, const DensityContext& ctx) {
+  sph::density_finish_common(p);
+  p.P *= hydro_gamma - 1.0;
+  p.dP_dh *= hydro_gamma - 1.0;
+  // eq. 10: F_i = (h/(3n)) (gamma-1)^-1 dP/dh / [1 + (h/(3n)) dn/dh], with the guards of 1.5.
+  const double bracket = p.h / (3.0 * ctx.n) * ctx.dn_dh;
+  if (ctx.at_h_max || bracket < -0.9999)
+    p.gradh_F = 0;
+  else
+    p.gradh_F = p.h / (3.0 * ctx.n) * p.dP_dh / (hydro_gamma - 1.0) / (1.0 + bracket);
+}
+
+template <class Part>
+void update_sound_speed(Part& p) {
+  p.c = p.rho > 0 && p.P > 0 ? std::sqrt(hydro_gamma * p.P / p.rho) : 0.0;
+}
+
+template <class Part>
+void force_reset(Part& p) {
+  p.a_hydro = {};
+  p.du_dt = 0;
+  p.dh_dt = 0;
+}
+
+// Pressure part of one side of the PU force pair; returns the pressure contribution to du_i/dt.
+// Written as u_i (m_j u_j - F_i)/P_i so that u_j = 0 needs no division.
+template <class Part>
+void pressure_force(Part& pi, const Part& pj, const ForcePair& pair, const Vec3& v_ij) {
+  constexpr double gm1_2 = (hydro_gamma - 1.0) * (hydro_gamma - 1.0);
+  const double gi = pair.dWi_dr * pair.r_inv;
+  const double gj = pair.dWj_dr * pair.r_inv;
+  const double term_i = pi.P > 0 ? gm1_2 * pi.u * (pj.m * pj.u - pi.gradh_F) / pi.P : 0.0;
+  const double term_j = pj.P > 0 ? gm1_2 * pj.u * (pi.m * pi.u - pj.gradh_F) * (pj.m / pi.m) / pj.P : 0.0;
+  pi.a_hydro -= (term_i * gi + term_j * gj) * pair.dx;
+  pi.du_dt += term_i * dot(v_ij, pair.dx) * gi;
+  pi.dh_dt -= pj.m / pj.rho * dot(v_ij, pair.dx) * gi;
+}
+
+template <class Part>
+void kick(Part& p, double dt) {
+  p.v_full += (p.a_hydro + p.a_grav) * dt;
+  sph::kick_thermal(p.u_full, p.du_dt, dt);
+}
+
+// Drift: u from du/dt, rho and P-bar scaled geometrically (P-bar does not follow u between
+// density evaluations, PHYSICS.md 2.3).
+template <class Part>
+void drift(Part& p, double dt) {
+  p.v += (p.a_hydro + p.a_grav) * dt;
+  const double density_factor = sph::drift_h_and_density(p, dt);
+  p.P *= density_factor;
+  p.u = std::max(p.u + p.du_dt * dt, 0.0);
+  update_sound_speed(p);
+}
+
+template <class Part>
+double u_change_timestep(const Part& p) {
+  return p.du_dt != 0 ? std::abs(0.1 * p.u / p.du_dt) : HUGE_VAL;
+}
+
+}  // namespace pu
+
+struct PressureEnergy {
+  using Part = PressureEnergyPart;
+  using Params = pu::Params;
+  static constexpr std::string_view name = "pu";
+  static constexpr std::string_view description = "Pressure-Energy SPH (Hopkins 2013), fixed viscosity";
+  static constexpr bool has_gradient_loop = false;
+
+  static Params read_params(ParameterFile& file) { return pu::read_params(file, 0.8); }
+  static void init_from_ic(Part& p, double u) { p.u = p.u_full = u; }
+  static void after_first_density(Part&) {}
+
+  static void density_reset(Part& p) { pu::density_reset(p); }
+  static void density_self(Part& p, double w0, double dw0_dh) { pu::density_self(p, w0, dw0_dh); }
+  static void density_pair(Part& pi, const Part& pj, const DensityPair& pair) { pu::density_pair(pi, pj, pair); }
+  static void density_finish(Part& p, const DensityContext& ctx) { pu::density_finish(p, ctx); }
+
+  static void prepare_force(Part& p, const Params& params, double) {
+    pu::update_sound_speed(p);
+    p.balsara = sph::balsara(p, params.viscosity.alpha);
+  }
+  static void force_reset(Part& p) {
+    pu::force_reset(p);
+    p.v_sig = p.c;
+  }
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
+    const Vec3 v_ij = pi.v - pj.v;
+    pu::pressure_force(pi, pj, pair, v_ij);
+    const auto visc = sph::viscosity(pi, pj, v_ij, pair, pi.balsara + pj.balsara);
+    const double g_mean = 0.5 * (pair.dWi_dr + pair.dWj_dr) * pair.r_inv;
+    pi.a_hydro -= (pj.m * visc.nu * g_mean) * pair.dx;
+    pi.du_dt += 0.5 * pj.m * visc.nu * dot(v_ij, pair.dx) * g_mean;
+    pi.v_sig = std::max(pi.v_sig, visc.v_sig);
+  }
+  static void end_force(Part& p) { p.dh_dt *= p.h / 3.0; }
+
+  static double timestep(const Part& p, const Params& params, double cfl, double kernel_gamma) {
+    double dt = sph::cfl_timestep(p, cfl, kernel_gamma);
+    if (params.u_change_timestep) dt = std::min(dt, pu::u_change_timestep(p));
+    return dt;
+  }
+  static void kick(Part& p, double dt) { pu::kick(p, dt); }
+  static void reset_predicted(Part& p) {
+    p.v = p.v_full;
+    p.u = p.u_full;
+  }
+  static void drift(Part& p, double dt) { pu::drift(p, dt); }
+
+  static double internal_energy(const Part& p) { return p.u; }
+  static double pressure(const Part& p) { return p.P; }
+
+  static std::vector<OutputField<Part>> output_fields() {
+    return {
+        {"VelocityDivergences", "Velocity divergence from the density loop", units::inverse_time, 1,
+         [](const Part& p, double* out) { out[0] = p.div_v; }},
+        {"BalsaraSwitch", "Balsara factor times the viscosity alpha", units::none, 1,
+         [](const Part& p, double* out) { out[0] = p.balsara; }},
+    };
+  }
+};
+
+}  // namespace arena

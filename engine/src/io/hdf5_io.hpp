@@ -1,0 +1,44 @@
+#pragma once
+// HDF5 initial conditions and snapshots in SWIFT's layout (PHYSICS.md, docs/formats.md), so that
+// SWIFT's ICs run here and these snapshots open in swiftsimio and SWIFT users' h5py scripts.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/box.hpp"
+#include "io/output_field.hpp"
+
+namespace arena {
+
+struct InitialConditions {
+  Box box;
+  std::vector<Vec3> x, v;
+  std::vector<double> m, h, u;
+  std::vector<std::uint64_t> id;
+};
+
+// Reads and validates an IC file; a periodic box wraps stray particles, an open box rejects them.
+// Throws InputError naming the file and the dataset.
+InitialConditions read_initial_conditions(const std::string& path, bool periodic);
+
+struct SnapshotData {
+  double time = 0;
+  Box box;
+  std::string scheme, scheme_description, kernel, git_commit;
+  double eta = 0, kernel_gamma = 0, neighbours = 0, cfl = 0;
+  std::map<std::string, std::string> parameters;  // "Section.key" -> resolved value
+  std::vector<std::uint64_t> ids;
+  struct Field {
+    std::string name, description;
+    UnitExponents units;
+    int components;
+    std::vector<double> values;  // n x components
+  };
+  std::vector<Field> fields;
+};
+
+// Writes to `path`.tmp and renames, so a reader never sees a half-written snapshot.
+void write_snapshot(const std::string& path, const SnapshotData& data);
+
+}  // namespace arena

@@ -1,0 +1,61 @@
+// arena: one binary that runs every scheme and kernel of the study (README.md).
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "core/errors.hpp"
+#include "sim/run.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"SPH Arena: SPH and SPH-ALE schemes on the same loops"};
+  app.set_version_flag("--version", std::string("arena ") + ARENA_VERSION + " (commit " + ARENA_GIT_COMMIT + ")");
+  app.require_subcommand(1);
+
+  auto* run = app.add_subcommand("run", "Run a simulation from a parameter file");
+  std::string parameter_file;
+  int threads = 0;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+  run->add_option("params", parameter_file, "YAML parameter file")->required();
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  run->add_option("--set", overrides, "Override a parameter: Section.key=value (repeatable)");
+  run->add_flag("--quiet", quiet, "Only warnings and errors");
+
+  auto* list = app.add_subcommand("list", "List the schemes and kernels this binary runs");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  if (*list) {
+    std::cout << "schemes:\n";
+    for (const auto& s : arena::known_schemes()) std::cout << "  " << s.name << "  " << s.description << "\n";
+    std::cout << "kernels:\n";
+    for (const auto& k : arena::known_kernels()) std::cout << "  " << k << "\n";
+    return 0;
+  }
+
+  spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+  if (quiet) spdlog::set_level(spdlog::level::warn);
+  if (threads > 0) omp_set_num_threads(threads);
+  try {
+    auto file = arena::ParameterFile::load(parameter_file, overrides);
+    auto config = arena::read_run_config(file);
+    spdlog::info("arena {} (commit {}): {} with {} on {} threads", ARENA_VERSION, ARENA_GIT_COMMIT, config.scheme,
+                 config.kernel, omp_get_max_threads());
+    arena::run_simulation(file, config);
+    spdlog::info("done");
+  } catch (const arena::InputError& e) {
+    spdlog::error("{}", e.what());
+    return arena::exit_input_error;
+  } catch (const arena::NumericalError& e) {
+    spdlog::error("{}", e.what());
+    return arena::exit_numerical_error;
+  }
+  return 0;
+}

@@ -1,0 +1,63 @@
+#pragma once
+// Neighbour finding: an octree over Morton-ordered particles whose leaves hold contiguous ranges.
+// Each node keeps the bounding box of its particles and their largest support radius H, so one
+// walk per leaf finds every pair within H_i (gather) or within max(H_i, H_j) (symmetric), in open
+// and periodic boxes, for any spread of smoothing lengths. Bounding boxes are refitted every step;
+// the Morton order is rebuilt only when particles have moved far enough to degrade it.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/vec3.hpp"
+
+namespace arena {
+
+struct TreeNode {
+  Vec3 lo, hi;          // bounding box of the particles (refitted)
+  double H_max = 0;     // largest support radius of the particles
+  std::uint32_t begin = 0, end = 0;  // particle range
+  std::int32_t first_child = -1;     // children are contiguous; -1 for a leaf
+  std::int32_t num_children = 0;
+};
+
+// A leaf found by a walk, with the periodic shift that brings it next to the query.
+struct LeafHit {
+  std::uint32_t begin, end;
+  Vec3 shift;
+  bool needs_nearest_image;  // the leaf is too large for one shift: wrap every pair
+};
+
+enum class WalkKind { gather, symmetric };
+
+class NeighbourTree {
+ public:
+  static constexpr std::uint32_t leaf_capacity = 24;
+
+  // Morton order of the positions: order[k] is the index of the k-th particle.
+  static std::vector<std::uint32_t> morton_order(std::span<const Vec3> x, const Box& box);
+
+  // Builds the nodes over particles already in Morton order (positions in box).
+  void build(std::span<const Vec3> x, std::span<const double> H, const Box& box);
+  // Recomputes boxes and H_max bottom-up from the current positions and supports.
+  void refit(std::span<const Vec3> x, std::span<const double> H);
+
+  // Leaves that may hold partners of any particle in [lo, hi] with support up to `radius`:
+  // gather asks dist < radius, symmetric asks dist < max(radius, node H_max).
+  void walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind,
+            std::vector<LeafHit>& out) const;
+
+  const std::vector<TreeNode>& nodes() const { return nodes_; }
+  const std::vector<std::int32_t>& leaves() const { return leaves_; }
+  const Box& box() const { return box_; }
+
+ private:
+  void build_node(std::int32_t index, int level, std::span<const std::uint64_t> keys);
+  void refit_node(std::int32_t index, std::span<const Vec3> x, std::span<const double> H);
+
+  Box box_;
+  std::vector<TreeNode> nodes_;
+  std::vector<std::int32_t> leaves_;
+};
+
+}  // namespace arena

@@ -1,0 +1,68 @@
+#include "sim/run_config.hpp"
+
+#include "core/errors.hpp"
+
+namespace arena {
+
+RunConfig read_run_config(ParameterFile& file) {
+  RunConfig c;
+  c.parameter_file = file.path();
+  c.scheme = file.get_string("Scheme.name", c.scheme);
+  c.kernel = file.get_string("Scheme.kernel", c.kernel);
+
+  c.h_solver.eta = file.get_double("SPH.resolution_eta", 1.2348);
+  c.cfl = file.get_double("SPH.CFL_condition", c.cfl);
+  c.h_solver.tolerance = file.get_double("SPH.h_tolerance", 1e-4);
+  c.h_solver.h_max = file.get_double("SPH.h_max", std::numeric_limits<double>::infinity());
+  c.h_solver.h_min = file.get_double("SPH.h_min", 0.0);
+  c.h_solver.max_iterations = static_cast<int>(file.get_int("SPH.max_ghost_iterations", 30));
+  c.max_volume_change = file.get_double("SPH.max_volume_change", c.max_volume_change);
+
+  c.time_begin = file.get_double("TimeIntegration.time_begin", 0.0);
+  c.time_end = file.require_double("TimeIntegration.time_end");
+  c.dt_min = file.get_double("TimeIntegration.dt_min", c.dt_min);
+  c.dt_max = file.get_double("TimeIntegration.dt_max", c.dt_max);
+  c.timestep_limiter = file.get_bool("TimeIntegration.timestep_limiter", true);
+  c.global_timestep = file.get_bool("TimeIntegration.global_timestep", false);
+
+  c.ic_file = file.resolve_path(file.require_string("InitialConditions.file_name"));
+  c.periodic = file.get_bool("InitialConditions.periodic", true);
+  c.smoothing_length_scaling = file.get_double("InitialConditions.smoothing_length_scaling", 1.0);
+
+  c.snapshot_basename = file.get_string("Snapshots.basename", c.snapshot_basename);
+  c.output_dir = file.resolve_path(file.get_string("Snapshots.output_dir", "."));
+  c.output_list = file.get_double_list("Snapshots.output_list", {});
+  c.output_delta_time = file.get_double("Snapshots.delta_time", 0.0);
+  c.statistics_delta_time = file.get_double("Statistics.delta_time", 0.0);
+  c.damping_time = file.get_double("Relaxation.damping_time", 0.0);
+
+  c.gravity = file.get_bool("Gravity.enabled", false);
+  c.gravity_G = file.get_double("Gravity.G", c.gravity_G);
+  c.gravity_softening = file.get_double("Gravity.softening", c.gravity_softening);
+  c.gravity_theta = file.get_double("Gravity.opening_angle", c.gravity_theta);
+  c.gravity_eta = file.get_double("Gravity.eta", c.gravity_eta);
+  c.max_energy_drift = file.get_double("Health.max_energy_drift", 0.0);
+  c.max_h_at_bounds_fraction = file.get_double("Health.max_h_at_bounds_fraction", c.max_h_at_bounds_fraction);
+
+  const auto& path = file.path();
+  auto check = [&](bool ok, const std::string& key, const std::string& what) {
+    if (!ok) throw InputError(path + ": " + key + " " + what);
+  };
+  check(c.h_solver.eta > 0, "SPH.resolution_eta", "must be positive");
+  check(c.cfl > 0 && c.cfl <= 1, "SPH.CFL_condition", "must be in (0, 1]");
+  check(c.h_solver.tolerance > 0 && c.h_solver.tolerance < 1, "SPH.h_tolerance", "must be in (0, 1)");
+  check(c.h_solver.h_max > 0, "SPH.h_max", "must be positive");
+  check(c.h_solver.max_iterations > 0, "SPH.max_ghost_iterations", "must be positive");
+  check(c.time_end > c.time_begin, "TimeIntegration.time_end", "must be after time_begin");
+  check(c.dt_min > 0 && c.dt_min <= c.dt_max, "TimeIntegration.dt_min", "must be positive and at most dt_max");
+  check(c.smoothing_length_scaling > 0, "InitialConditions.smoothing_length_scaling", "must be positive");
+  check(c.output_delta_time >= 0, "Snapshots.delta_time", "must not be negative");
+  check(c.damping_time >= 0, "Relaxation.damping_time", "must not be negative");
+  check(!c.gravity || c.gravity_softening > 0, "Gravity.softening", "must be positive");
+  check(!c.gravity || (c.gravity_theta > 0 && c.gravity_theta < 1.5), "Gravity.opening_angle", "must be in (0, 1.5)");
+  for (double t : c.output_list)
+    check(t >= c.time_begin && t <= c.time_end, "Snapshots.output_list", "times must lie within the run");
+  return c;
+}
+
+}  // namespace arena

@@ -1,0 +1,56 @@
+#pragma once
+// The engine's resolved run-time settings, read once from the parameter file. docs/parameters.md
+// documents every key; scheme-specific keys are read by the scheme itself.
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/parameters.hpp"
+#include "hydro/h_solver.hpp"
+
+namespace arena {
+
+struct RunConfig {
+  std::string parameter_file;
+  std::string scheme = "pu";
+  std::string kernel = "wendland-c2";
+
+  double cfl = 0.1;
+  HSolverParams h_solver;
+  double max_volume_change = 1.4;
+
+  double time_begin = 0, time_end = 1;
+  double dt_min = 1e-10, dt_max = 1e-2;
+  bool timestep_limiter = true;
+  bool global_timestep = false;  // every particle on the smallest step (for tests and comparisons)
+
+  std::string ic_file;
+  bool periodic = true;
+  double smoothing_length_scaling = 1.0;
+
+  std::string snapshot_basename = "snapshot";
+  std::string output_dir = ".";
+  std::vector<double> output_list;
+  double output_delta_time = 0;  // > 0: also a snapshot every interval from time_begin
+
+  double statistics_delta_time = 0;  // 0: first and last step only
+
+  double damping_time = 0;  // Relaxation: v *= exp(-dt / damping_time) each kick (glass making)
+
+  bool gravity = false;
+  double gravity_G = 1.0;
+  double gravity_softening = 0.001;
+  double gravity_theta = 0.5;
+  double gravity_eta = 0.025;
+
+  double max_energy_drift = 0;  // Health: relative drift of total energy that fails the run (0: off)
+  double max_h_at_bounds_fraction = 0.01;  // Health: share of particles allowed at h_max
+
+  int threads = 0;  // 0: OpenMP default
+  bool quiet = false;
+};
+
+// Reads every engine key (not the scheme's) and resolves paths against the file's directory.
+RunConfig read_run_config(ParameterFile& file);
+
+}  // namespace arena

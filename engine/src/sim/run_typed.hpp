@@ -1,0 +1,31 @@
+#pragma once
+#include <filesystem>
+
+#include "core/errors.hpp"
+#include "io/hdf5_io.hpp"
+#include "sim/run.hpp"
+#include "sim/simulation.hpp"
+
+namespace arena {
+
+template <class S, class K>
+void run_typed(ParameterFile& file, const RunConfig& config) {
+  const auto params = S::read_params(file);
+  file.check_unknown();
+  const auto ic = read_initial_conditions(config.ic_file, config.periodic);
+  for (std::size_t i = 0; i < ic.x.size(); ++i) {
+    const double H = K::gamma * ic.h[i] * config.smoothing_length_scaling;
+    if (ic.box.periodic && H >= 0.5 * std::min({ic.box.size.x, ic.box.size.y, ic.box.size.z}))
+      throw InputError(config.ic_file + ": SmoothingLength of particle " + std::to_string(ic.id[i]) +
+                       " gives a support larger than half the periodic box");
+  }
+  Simulation<S, K> simulation(config, params, ic, file.resolved());
+  simulation.run();
+}
+
+#define ARENA_INSTANTIATE_SCHEME(SCHEME)                                                    \
+  template void run_typed<SCHEME, kernels::CubicSpline>(ParameterFile&, const RunConfig&);   \
+  template void run_typed<SCHEME, kernels::QuinticSpline>(ParameterFile&, const RunConfig&); \
+  template void run_typed<SCHEME, kernels::WendlandC2>(ParameterFile&, const RunConfig&);
+
+}  // namespace arena

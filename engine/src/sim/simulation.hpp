@@ -1,0 +1,701 @@
+#pragma once
+// Simulation<Scheme, Kernel>: the one set of loops every scheme runs through. It owns the
+// particles, the neighbour tree, the integer timeline and the outputs; a scheme only supplies
+// per-particle and per-pair functions (see hydro/scheme_concept.hpp). PHYSICS.md section 3 is
+// the contract for the time integration.
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/errors.hpp"
+#include "diagnostics/run_summary.hpp"
+#include "gravity/gravity_stage.hpp"
+#include "hydro/h_solver.hpp"
+#include "hydro/scheme_concept.hpp"
+#include "io/hdf5_io.hpp"
+#include "neighbours/tree.hpp"
+#include "sim/run_config.hpp"
+#include "sim/statistics.hpp"
+#include "time/timeline.hpp"
+
+namespace arena {
+
+template <Scheme S, kernels::Kernel K>
+class Simulation {
+ public:
+  using Part = typename S::Part;
+
+  Simulation(RunConfig config, typename S::Params params, const InitialConditions& ic,
+             std::map<std::string, std::string> resolved_parameters)
+      : config_(std::move(config)), params_(params), parameters_(std::move(resolved_parameters)) {
+    box_ = ic.box;
+    timeline_ = {config_.time_begin, config_.time_end};
+    parts_.resize(ic.x.size());
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      Part& p = parts_[i];
+      p.x = ic.x[i];
+      p.v = p.v_full = ic.v[i];
+      p.m = ic.m[i];
+      p.h = ic.h[i] * config_.smoothing_length_scaling;
+      p.id = ic.id[i];
+      S::init_from_ic(p, ic.u[i]);
+    }
+    if (config_.gravity) gravity_.emplace(config_);
+    summary_.scheme = std::string(S::name);
+    summary_.kernel = std::string(K::name);
+    summary_.git_commit = ARENA_GIT_COMMIT;
+    summary_.num_particles = parts_.size();
+    summary_.threads = omp_get_max_threads();
+    summary_.parameter_file = config_.parameter_file;
+    summary_.time_end = config_.time_end;
+    build_output_schedule();
+  }
+
+  std::vector<Part>& particles() { return parts_; }
+  const RunSummary& summary() const { return summary_; }
+  double time() const { return timeline_.time(ti_current_); }
+  bool finished() const { return ti_current_ >= max_ticks; }
+
+  // Runs to the end, writing snapshots, statistics and run_summary.json. Throws NumericalError
+  // after writing the failure's diagnostics.
+  void run() {
+    std::filesystem::create_directories(config_.output_dir);
+    const auto start = clock::now();
+    try {
+      initialise();
+      while (!finished()) step();
+    } catch (const NumericalError& e) {
+      summary_.status = "failed";
+      summary_.reason = e.what();
+      finish_summary(start);
+      write_snapshot_file(config_.output_dir + "/" + config_.snapshot_basename + "_failed.hdf5");
+      write_run_summary(config_.output_dir + "/run_summary.json", summary_);
+      throw;
+    }
+    finish_summary(start);
+    write_run_summary(config_.output_dir + "/run_summary.json", summary_);
+  }
+
+  // The t = 0 evaluation of PHYSICS.md 3.2: everyone in bin 0, densities, forces, first steps.
+  void initialise() {
+    ti_current_ = 0;
+    rebuild_tree();
+    collect_active();
+    density_stage();
+    for (auto& p : parts_) S::after_first_density(p);
+    force_stage();
+    statistics_.open(config_.output_dir + "/statistics.txt");
+    write_due_outputs(0);
+    finish_step();
+    record_statistics(true);
+  }
+
+  // One step of the KDK loop (PHYSICS.md 3.2).
+  void step() {
+    IntegerTime ti_next = max_ticks;
+    for (const auto& p : parts_) ti_next = std::min(ti_next, arena::end_of_step(p));
+    write_due_outputs(ti_next);
+    drift_all(ti_next);
+    ti_current_ = ti_next;
+    update_tree();
+    collect_active();
+    density_stage();
+    force_stage();
+    finish_step();
+    ++summary_.steps;
+    record_statistics(finished());
+    if (finished()) write_snapshot(config_.time_end);
+    log_progress();
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  static constexpr double search_margin = 1.15;  // neighbour lists gathered to 1.15 H
+
+  // ---- neighbour tree -------------------------------------------------------------------
+  void rebuild_tree() {
+    const auto start = omp_get_wtime();
+    std::vector<Vec3> x(parts_.size());
+    for (std::size_t i = 0; i < parts_.size(); ++i) x[i] = parts_[i].x;
+    const auto order = NeighbourTree::morton_order(x, box_);
+    std::vector<Part> sorted(parts_.size());
+    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = parts_[order[k]];
+    parts_.swap(sorted);
+    x_at_build_.resize(parts_.size());
+    positions_.resize(parts_.size());
+    supports_.resize(parts_.size());
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      x_at_build_[i] = positions_[i] = parts_[i].x;
+      supports_[i] = K::gamma * parts_[i].h;
+    }
+    std::vector<double> h(parts_.size());
+    for (std::size_t i = 0; i < parts_.size(); ++i) h[i] = parts_[i].h;
+    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+    rebuild_distance2_ = std::pow(0.25 * h[h.size() / 2], 2);
+    tree_.build(positions_, supports_, box_);
+    needs_rebuild_ = false;
+    ++summary_.tree_rebuilds;
+    phase("tree") += omp_get_wtime() - start;
+  }
+
+  // Refit every step; rebuild the Morton order only when particles wrapped or moved far.
+  void update_tree() {
+    if (needs_rebuild_) return rebuild_tree();
+    const auto start = omp_get_wtime();
+    refit_tree();
+    phase("tree") += omp_get_wtime() - start;
+  }
+
+  void refit_tree() {
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      positions_[i] = parts_[i].x;
+      supports_[i] = K::gamma * parts_[i].h;
+    }
+    tree_.refit(positions_, supports_);
+  }
+
+  bool is_active(const Part& p) const { return arena::end_of_step(p) == ti_current_; }
+
+  void collect_active() {
+    active_leaves_.clear();
+    active_count_ = 0;
+    for (const auto leaf : tree_.leaves()) {
+      const auto& node = tree_.nodes()[leaf];
+      std::size_t count = 0;
+      for (auto i = node.begin; i < node.end; ++i) count += is_active(parts_[i]);
+      if (count) active_leaves_.push_back(leaf);
+      active_count_ += count;
+    }
+    summary_.particle_updates += active_count_;
+  }
+
+  // Bounding box and largest support of the active particles of a leaf.
+  void active_bounds(const TreeNode& node, Vec3& lo, Vec3& hi, double& H_max) const {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    lo = {inf, inf, inf};
+    hi = {-inf, -inf, -inf};
+    H_max = 0;
+    for (auto i = node.begin; i < node.end; ++i) {
+      const Part& p = parts_[i];
+      if (!is_active(p)) continue;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], p.x[a]);
+        hi[a] = std::max(hi[a], p.x[a]);
+      }
+      H_max = std::max(H_max, K::gamma * p.h);
+    }
+  }
+
+  // Separation x_i - x_j for a particle of a hit leaf (nearest image).
+  Vec3 separation(const Vec3& xi, const Part& pj, const LeafHit& hit) const {
+    Vec3 dx = xi - (pj.x + hit.shift);
+    if (hit.needs_nearest_image) dx = box_.nearest(dx);
+    return dx;
+  }
+
+  // All j != i within `radius` of particle i among the hit leaves.
+  void gather_list(std::uint32_t i, double radius, const std::vector<LeafHit>& hits,
+                   std::vector<NeighbourEntry>& list) const {
+    list.clear();
+    const Vec3 xi = parts_[i].x;
+    const double radius2 = radius * radius;
+    for (const auto& hit : hits) {
+      for (auto j = hit.begin; j < hit.end; ++j) {
+        if (j == i) continue;
+        const Vec3 dx = separation(xi, parts_[j], hit);
+        const double r2 = norm2(dx);
+        if (r2 < radius2) list.push_back({j, dx, r2});
+      }
+    }
+  }
+
+  // ---- density and h (PHYSICS.md 1.4, 1.5) -------------------------------------------------
+  void density_stage() {
+    const auto start = omp_get_wtime();
+    std::atomic<std::uint64_t> failed_id{0};
+    std::uint64_t pairs = 0;
+#pragma omp parallel reduction(+ : pairs)
+    {
+      std::vector<LeafHit> hits, own_hits;
+      std::vector<NeighbourEntry> list;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        Vec3 lo, hi;
+        double H_max;
+        active_bounds(node, lo, hi, H_max);
+        tree_.walk(lo, hi, search_margin * H_max, WalkKind::gather, hits);
+        for (auto i = node.begin; i < node.end; ++i) {
+          Part& p = parts_[i];
+          if (!is_active(p)) continue;
+          double gathered = search_margin * K::gamma * p.h;
+          gather_list(i, gathered, hits, list);
+          auto ensure_radius = [&](double H) {
+            if (H <= gathered) return;
+            gathered = search_margin * H;
+            tree_.walk(p.x, p.x, gathered, WalkKind::gather, own_hits);
+            gather_list(i, gathered, own_hits, list);
+          };
+          const auto result = solve_smoothing_length<K>(p.h, list, config_.h_solver, ensure_radius);
+          if (!result.converged) failed_id = p.id;
+          p.h = result.h;
+          pairs += accumulate_density(p, list, {result.n, result.dn_dh, result.at_h_max});
+        }
+      }
+    }
+    if (failed_id)
+      throw NumericalError("h solver: particle " + std::to_string(failed_id.load()) + " did not converge in " +
+                           std::to_string(config_.h_solver.max_iterations) + " iterations at t = " +
+                           std::to_string(time()));
+    summary_.density_pairs += pairs;
+    phase("density") += omp_get_wtime() - start;
+  }
+
+  std::uint64_t accumulate_density(Part& p, const std::vector<NeighbourEntry>& list, const DensityContext& ctx) {
+    const double h_inv = 1.0 / p.h;
+    const double H2 = K::gamma * K::gamma * p.h * p.h;
+    S::density_reset(p);
+    const double w0 = kernels::self_value<K>(h_inv);
+    S::density_self(p, w0, -3.0 * w0 * h_inv);
+    std::uint64_t pairs = 0;
+    for (const auto& e : list) {
+      if (e.r2 >= H2) continue;
+      const double r = std::sqrt(e.r2);
+      S::density_pair(p, parts_[e.j], DensityPair{e.dx, r, kernels::evaluate<K>(r, h_inv)});
+      ++pairs;
+    }
+    S::density_finish(p, ctx);
+    return pairs;
+  }
+
+  // ---- gradient (ANARCHY, GIZMO) and force ---------------------------------------------------
+  void force_stage() {
+    refit_tree();  // supports changed in the h solve
+    if constexpr (S::has_gradient_loop) gradient_stage();
+    const auto start = omp_get_wtime();
+    const double dt_factor = timeline_.time_base();
+#pragma omp parallel for schedule(static)
+    for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+      const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+      for (auto i = node.begin; i < node.end; ++i)
+        if (is_active(parts_[i])) S::prepare_force(parts_[i], params_, dt_factor * bin_step(parts_[i].time_bin));
+    }
+    std::uint64_t pairs = 0;
+#pragma omp parallel reduction(+ : pairs)
+    {
+      std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        Vec3 lo, hi;
+        double H_max;
+        active_bounds(node, lo, hi, H_max);
+        tree_.walk(lo, hi, H_max, WalkKind::symmetric, hits);
+        for (auto i = node.begin; i < node.end; ++i)
+          if (is_active(parts_[i])) pairs += force_particle(i, hits);
+      }
+    }
+    summary_.force_pairs += pairs;
+    phase("force") += omp_get_wtime() - start;
+    if (gravity_) {
+      const auto gravity_start = omp_get_wtime();
+      gravity_->compute(parts_, [this](const Part& p) { return is_active(p); });
+      phase("gravity") += omp_get_wtime() - gravity_start;
+    }
+  }
+
+  std::uint64_t force_particle(std::uint32_t i, const std::vector<LeafHit>& hits) {
+    Part& pi = parts_[i];
+    S::force_reset(pi);
+    TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
+    const double hi_inv = 1.0 / pi.h;
+    const double Hi = K::gamma * pi.h;
+    const double Hi2 = Hi * Hi;
+    std::uint64_t pairs = 0;
+    for (const auto& hit : hits) {
+      for (auto j = hit.begin; j < hit.end; ++j) {
+        if (j == i) continue;
+        const Part& pj = parts_[j];
+        const Vec3 dx = separation(pi.x, pj, hit);
+        const double r2 = norm2(dx);
+        const double Hj = K::gamma * pj.h;
+        if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
+        const double r = std::sqrt(r2);
+        const double r_inv = r > 0 ? 1.0 / r : 0.0;
+        const auto Wi = r2 < Hi2 ? kernels::evaluate<K>(r, hi_inv) : kernels::KernelValue{0, 0, 0};
+        const auto Wj = kernels::evaluate<K>(r, 1.0 / pj.h);
+        S::force_pair(pi, pj, ForcePair{dx, r, r_inv, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params_);
+        if (pj.time_bin > 0) min_bin = std::min(min_bin, pj.time_bin);
+        max_bin = std::max(max_bin, pj.time_bin);
+        ++pairs;
+      }
+    }
+    S::end_force(pi);
+    pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
+    pi.max_ngb_bin = max_bin;
+    return pairs;
+  }
+
+  void gradient_stage() {
+    if constexpr (S::has_gradient_loop) {
+      const auto start = omp_get_wtime();
+#pragma omp parallel
+      {
+        std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+          const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+          Vec3 lo, hi;
+          double H_max;
+          active_bounds(node, lo, hi, H_max);
+          tree_.walk(lo, hi, H_max, WalkKind::gather, hits);
+          for (auto i = node.begin; i < node.end; ++i) {
+            Part& pi = parts_[i];
+            if (!is_active(pi)) continue;
+            const double h_inv = 1.0 / pi.h;
+            const double H2 = K::gamma * K::gamma * pi.h * pi.h;
+            S::gradient_reset(pi);
+            for (const auto& hit : hits)
+              for (auto j = hit.begin; j < hit.end; ++j) {
+                if (j == i) continue;
+                const Vec3 dx = separation(pi.x, parts_[j], hit);
+                const double r2 = norm2(dx);
+                if (r2 >= H2) continue;
+                const double r = std::sqrt(r2);
+                S::gradient_pair(pi, parts_[j], DensityPair{dx, r, kernels::evaluate<K>(r, h_inv)});
+              }
+            S::gradient_finish(pi);
+          }
+        }
+      }
+      phase("gradient") += omp_get_wtime() - start;
+    }
+  }
+
+  // ---- time steps, limiter, kicks (PHYSICS.md 3.1-3.5) ---------------------------------------
+  void finish_step() {
+    const auto start = omp_get_wtime();
+    const double tb = timeline_.time_base();
+    std::vector<std::uint32_t> active;
+    active.reserve(active_count_);
+    for (const auto leaf : active_leaves_) {
+      const auto& node = tree_.nodes()[leaf];
+      for (auto i = node.begin; i < node.end; ++i)
+        if (is_active(parts_[i])) active.push_back(i);
+    }
+    check_health(active);
+    // Kick2 closes the step now ending, then the predicted values restart from the kicked ones.
+    for (const auto i : active) {
+      Part& p = parts_[i];
+      kick(p, 0.5 * bin_step(p.time_bin) * tb);
+      S::reset_predicted(p);
+    }
+    if (finished()) {
+      phase("kick_drift") += omp_get_wtime() - start;
+      return;
+    }
+    std::uint64_t small_id = 0;
+    double small_dt = 0;
+    TimeBin global_bin = max_time_bin;
+    for (const auto i : active) {
+      Part& p = parts_[i];
+      const double dt = candidate_timestep(p);
+      if (dt < config_.dt_min || bin_for_ticks(static_cast<IntegerTime>(dt / tb)) < 1) {
+        small_id = p.id;
+        small_dt = dt;
+        break;
+      }
+      p.time_bin = new_bin(p, dt);
+      p.ti_begin = ti_current_;
+      global_bin = std::min(global_bin, p.time_bin);
+    }
+    if (small_id)
+      throw NumericalError("time step: particle " + std::to_string(small_id) + " needs dt = " +
+                           std::to_string(small_dt) + " below dt_min = " + std::to_string(config_.dt_min) +
+                           " at t = " + std::to_string(time()));
+    if (config_.global_timestep)
+      for (auto& p : parts_) p.time_bin = global_bin;
+    else if (config_.timestep_limiter)
+      wake_up_neighbours(active);
+    // Kick1 opens the new step of everyone starting now.
+    for (auto& p : parts_)
+      if (p.ti_begin == ti_current_) kick(p, 0.5 * bin_step(p.time_bin) * tb);
+    phase("kick_drift") += omp_get_wtime() - start;
+  }
+
+  double candidate_timestep(const Part& p) const {
+    double dt = S::timestep(p, params_, config_.cfl, K::gamma);
+    if (p.dh_dt != 0) dt = std::min(dt, std::abs(std::log(config_.max_volume_change) / 3.0 * p.h / p.dh_dt));
+    if (gravity_) dt = std::min(dt, gravity_->timestep(p));
+    return std::min(dt, config_.dt_max);
+  }
+
+  TimeBin new_bin(const Part& p, double dt) const {
+    TimeBin bin = bin_for_ticks(static_cast<IntegerTime>(dt / timeline_.time_base()));
+    if (config_.timestep_limiter && p.min_ngb_bin > 0) bin = std::min<TimeBin>(bin, p.min_ngb_bin + 2);
+    if (p.time_bin > 0) {
+      bin = std::min<TimeBin>(bin, p.time_bin + 1);
+      if (bin > p.time_bin && ti_current_ % bin_step(bin) != 0) bin = p.time_bin;
+    }
+    return bin;
+  }
+
+  // Limiter (b): neighbours more than two bins above a particle starting a step are woken.
+  void wake_up_neighbours(const std::vector<std::uint32_t>& active) {
+    std::vector<std::uint32_t> candidates;
+    for (const auto i : active)
+      if (parts_[i].max_ngb_bin + 1 > parts_[i].time_bin + 2) candidates.push_back(i);
+    if (candidates.empty()) return;
+#pragma omp parallel
+    {
+      std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 16)
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        const Part& pi = parts_[candidates[k]];
+        const double H = K::gamma * pi.h;
+        tree_.walk(pi.x, pi.x, H, WalkKind::gather, hits);
+        for (const auto& hit : hits)
+          for (auto j = hit.begin; j < hit.end; ++j) {
+            Part& pj = parts_[j];
+            if (pj.time_bin <= pi.time_bin + 2 || norm2(separation(pi.x, pj, hit)) >= H * H) continue;
+            std::atomic_ref<int> wake(pj.wake_bin);
+            int current = wake.load();
+            while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
+            }
+          }
+      }
+    }
+    const double tb = timeline_.time_base();
+    for (auto& p : parts_) {
+      if (p.wake_bin == 0) continue;
+      const auto bin = static_cast<TimeBin>(p.wake_bin + 2);
+      p.wake_bin = 0;
+      if (bin >= p.time_bin) continue;
+      if (p.ti_begin == ti_current_) {
+        p.time_bin = bin;
+        continue;
+      }
+      // Mid-step: undo kick1, kick up to the start of the new, shorter step containing now.
+      const IntegerTime old_step = bin_step(p.time_bin), step = bin_step(bin);
+      const IntegerTime k = (ti_current_ - p.ti_begin) / step + 1;
+      const IntegerTime new_begin = p.ti_begin + (k - 1) * step;
+      kick(p, -0.5 * old_step * tb);
+      kick(p, (new_begin - p.ti_begin) * tb);
+      p.time_bin = bin;
+      p.ti_begin = new_begin;
+      if (new_begin < ti_current_) kick(p, 0.5 * step * tb);
+    }
+  }
+
+  void kick(Part& p, double dt) {
+    if (dt == 0) return;
+    S::kick(p, dt);
+    if (config_.damping_time > 0 && dt > 0) p.v_full *= std::exp(-dt / config_.damping_time);
+  }
+
+  void drift_all(IntegerTime ti) {
+    if (ti == ti_drift_) return;
+    const auto start = omp_get_wtime();
+    const double dt = timeline_.duration(ti - ti_drift_);
+    bool wrapped = false, moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : wrapped, moved)
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      Part& p = parts_[i];
+      p.x += p.v_full * dt;
+      S::drift(p, dt);
+      wrapped = box_.wrap(p.x) || wrapped;
+      moved = moved || norm2(p.x - x_at_build_[i]) > rebuild_distance2_;
+    }
+    needs_rebuild_ = needs_rebuild_ || wrapped || moved;
+    ti_drift_ = ti;
+    phase("kick_drift") += omp_get_wtime() - start;
+  }
+
+  // ---- health checks (issue 8; PHYSICS.md pitfalls) ------------------------------------------
+  void check_health(const std::vector<std::uint32_t>& active) const {
+    std::size_t at_h_max = 0;
+    for (const auto i : active) {
+      const Part& p = parts_[i];
+      const double u = S::internal_energy(p);
+      const char* failed = nullptr;
+      if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z)) failed = "position or velocity not finite";
+      else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z)) failed = "acceleration not finite";
+      else if (!(p.m > 0)) failed = "mass not positive";
+      else if (!(p.rho > 0) || !std::isfinite(p.rho)) failed = "density not positive and finite";
+      else if (!(u >= 0) || !std::isfinite(u)) failed = "internal energy negative or not finite";
+      else if (!(p.h > 0) || !std::isfinite(p.h)) failed = "smoothing length not positive and finite";
+      if (failed)
+        throw NumericalError(std::string("health check: ") + failed + " for particle " + std::to_string(p.id) +
+                             " at t = " + std::to_string(time()));
+      if (p.h >= config_.h_solver.h_max) ++at_h_max;
+    }
+    if (at_h_max > std::max<double>(8.0, config_.max_h_at_bounds_fraction * parts_.size()))
+      throw NumericalError("health check: " + std::to_string(at_h_max) + " particles at h_max at t = " +
+                           std::to_string(time()));
+  }
+
+  // ---- outputs ----------------------------------------------------------------------------
+  void build_output_schedule() {
+    std::vector<double> times = config_.output_list;
+    if (config_.output_delta_time > 0)
+      for (double t = config_.time_begin; t < config_.time_end; t += config_.output_delta_time) times.push_back(t);
+    for (double t : times)
+      if (t < config_.time_end) output_ticks_.push_back(timeline_.ticks_at(t));
+    std::sort(output_ticks_.begin(), output_ticks_.end());
+    output_ticks_.erase(std::unique(output_ticks_.begin(), output_ticks_.end()), output_ticks_.end());
+  }
+
+  // Snapshots due at or before `ti_next` (not the end, which step() writes once synchronised).
+  void write_due_outputs(IntegerTime ti_next) {
+    while (next_output_ < output_ticks_.size() && output_ticks_[next_output_] <= ti_next) {
+      drift_all(output_ticks_[next_output_]);
+      write_snapshot(timeline_.time(output_ticks_[next_output_]));
+      ++next_output_;
+    }
+  }
+
+  void write_snapshot(double t) {
+    char name[32];
+    std::snprintf(name, sizeof name, "_%04d.hdf5", snapshot_count_++);
+    const std::string file = config_.snapshot_basename + name;
+    snapshot_time_ = t;
+    write_snapshot_file(config_.output_dir + "/" + file);
+    summary_.snapshots.push_back(file);
+  }
+
+  void write_snapshot_file(const std::string& path) {
+    const auto start = omp_get_wtime();
+    SnapshotData data;
+    data.time = snapshot_time_;
+    data.box = box_;
+    data.scheme = std::string(S::name);
+    data.scheme_description = std::string(S::description);
+    data.kernel = std::string(K::name);
+    data.git_commit = ARENA_GIT_COMMIT;
+    data.eta = config_.h_solver.eta;
+    data.kernel_gamma = K::gamma;
+    data.neighbours = kernels::neighbour_number<K>(config_.h_solver.eta);
+    data.cfl = config_.cfl;
+    data.parameters = parameters_;
+    const std::size_t n = parts_.size();
+    data.ids.resize(n);
+    for (std::size_t i = 0; i < n; ++i) data.ids[i] = parts_[i].id;
+    auto add = [&](const OutputField<Part>& field) {
+      SnapshotData::Field out{field.name, field.description, field.units, field.components, {}};
+      out.values.resize(n * field.components);
+      for (std::size_t i = 0; i < n; ++i) field.get(parts_[i], &out.values[i * field.components]);
+      data.fields.push_back(std::move(out));
+    };
+    add({"Coordinates", "Co-moving positions of the particles", units::length, 3,
+         [](const Part& p, double* o) { o[0] = p.x.x, o[1] = p.x.y, o[2] = p.x.z; }});
+    add({"Velocities", "Peculiar velocities of the particles", units::velocity, 3,
+         [](const Part& p, double* o) { o[0] = p.v.x, o[1] = p.v.y, o[2] = p.v.z; }});
+    add({"Masses", "Masses of the particles", units::mass, 1, [](const Part& p, double* o) { o[0] = p.m; }});
+    add({"SmoothingLengths", "Co-moving smoothing lengths (FWHM of the kernel) of the particles", units::length, 1,
+         [](const Part& p, double* o) { o[0] = p.h; }});
+    add({"InternalEnergies", "Co-moving thermal energies per unit mass of the particles", units::specific_energy, 1,
+         [](const Part& p, double* o) { o[0] = S::internal_energy(p); }});
+    add({"Densities", "Co-moving mass densities of the particles", units::density, 1,
+         [](const Part& p, double* o) { o[0] = p.rho; }});
+    add({"Pressures", "Co-moving pressures of the particles", units::pressure, 1,
+         [](const Part& p, double* o) { o[0] = S::pressure(p); }});
+    add({"TimeBins", "Time bins of the particles", units::none, 1,
+         [](const Part& p, double* o) { o[0] = p.time_bin; }});
+    for (const auto& field : S::output_fields()) add(field);
+    if (gravity_) {
+      add({"Potentials", "Gravitational potentials of the particles", {0, 2, -2}, 1,
+           [](const Part& p, double* o) { o[0] = p.potential; }});
+      add({"GravityAccelerations", "Gravitational accelerations of the particles", units::acceleration, 3,
+           [](const Part& p, double* o) { o[0] = p.a_grav.x, o[1] = p.a_grav.y, o[2] = p.a_grav.z; }});
+    }
+    arena::write_snapshot(path, data);
+    phase("io") += omp_get_wtime() - start;
+  }
+
+  // ---- statistics -------------------------------------------------------------------------
+  void record_statistics(bool force) {
+    const double t = time();
+    if (!force && (config_.statistics_delta_time <= 0 || t < next_statistics_time_)) return;
+    if (config_.statistics_delta_time > 0)
+      while (next_statistics_time_ <= t) next_statistics_time_ += config_.statistics_delta_time;
+    Totals totals;
+    for (const auto& p : parts_) {
+      totals.mass += p.m;
+      totals.momentum += p.m * p.v;
+      totals.kinetic += 0.5 * p.m * norm2(p.v);
+      totals.thermal += p.m * S::internal_energy(p);
+      totals.potential += 0.5 * p.m * p.potential;
+    }
+    totals.step = summary_.steps;
+    totals.time = t;
+    totals.active = active_count_;
+    statistics_.write(totals);
+    if (!have_initial_totals_) {
+      initial_totals_ = totals;
+      have_initial_totals_ = true;
+    } else if (config_.max_energy_drift > 0) {
+      const double e0 = initial_totals_.total(), e = totals.total();
+      if (std::abs(e - e0) > config_.max_energy_drift * std::abs(e0))
+        throw NumericalError("health check: total energy drifted from " + std::to_string(e0) + " to " +
+                             std::to_string(e) + " at t = " + std::to_string(t));
+    }
+  }
+
+  void log_progress() {
+    const auto now = clock::now();
+    if (!finished() && now - last_log_ < std::chrono::seconds(1)) return;
+    last_log_ = now;
+    const double fraction = static_cast<double>(ti_current_) / static_cast<double>(max_ticks);
+    const double wall = std::chrono::duration<double>(now - run_start_).count();
+    spdlog::info("step {:6d}  t = {:.6g}  active {:7d}  wall {:7.2f} s  {:5.1f} %  ETA {:.0f} s", summary_.steps,
+                 time(), active_count_, wall, 100 * fraction, fraction > 0 ? wall * (1 - fraction) / fraction : 0.0);
+  }
+
+  void finish_summary(clock::time_point start) {
+    summary_.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
+    summary_.pair_interactions = summary_.density_pairs + summary_.force_pairs;
+    summary_.peak_memory_mb = peak_memory_mb();
+    summary_.time_reached = time();
+  }
+
+  double& phase(const char* name) { return summary_.phases[name]; }
+
+  RunConfig config_;
+  typename S::Params params_;
+  std::map<std::string, std::string> parameters_;
+  Box box_;
+  Timeline timeline_;
+  std::vector<Part> parts_;
+  NeighbourTree tree_;
+  std::vector<Vec3> positions_, x_at_build_;
+  std::vector<double> supports_;
+  double rebuild_distance2_ = 0;
+  bool needs_rebuild_ = true;
+  std::vector<std::int32_t> active_leaves_;
+  std::size_t active_count_ = 0;
+  IntegerTime ti_current_ = 0, ti_drift_ = 0;
+  std::vector<IntegerTime> output_ticks_;
+  std::size_t next_output_ = 0;
+  int snapshot_count_ = 0;
+  double snapshot_time_ = 0;
+  double next_statistics_time_ = 0;
+  StatisticsFile statistics_;
+  Totals initial_totals_;
+  bool have_initial_totals_ = false;
+  std::optional<GravityStage> gravity_;
+  RunSummary summary_;
+  clock::time_point run_start_ = clock::now(), last_log_ = clock::now();
+};
+
+}  // namespace arena
