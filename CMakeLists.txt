@@ -41,4 +41,7 @@ if(NOT ARENA_GIT_COMMIT)
   set(ARENA_GIT_COMMIT "unknown")
 endif()
 
+if(ARENA_TESTS)
+  enable_testing()
+endif()
 add_subdirectory(engine)

@@ -53,18 +53,7 @@ inline double box_box_dist2(const double* alo, const double* ahi, const double* 
 // instructions, so a target's result does not depend on its lane or on the other targets.
 constexpr std::size_t kLanes = 8;
 
-// Squared separations below this count as coincident (keeps the float estimate in range).
-constexpr double kTiny2 = 1e-36;
 
-// 1/sqrt(x) for x > 0 (x within the float range): single-precision estimate refined by one
-// Newton step in double (relative error ~1e-13, far below the tree's truncation error). It is
-// several times cheaper than a double sqrt + divide and vectorises without -ffast-math when it has
-// a loop of its own (GCC 12 does not if-convert loops that mix it with selects).
-inline double rsqrt_refined(double x) {
-  const float xf = static_cast<float>(x);
-  const double y = static_cast<double>(1.0f / std::sqrt(xf));
-  return y * (1.5 - 0.5 * x * y * y);
-}
 
 }  // namespace
 
@@ -112,19 +101,10 @@ void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx,
   for (std::size_t j = 0; j < nm; ++j) {
     const double cx = cxp[j], cy = cyp[j], cz = czp[j], m = mp[j];
     const double qxx = q0[j], qxy = q1[j], qxz = q2[j], qyy = q3[j], qyz = q4[j], qzz = q5[j];
-    alignas(64) double d2v[kLanes], div[kLanes];
 #pragma omp simd
     for (std::size_t l = 0; l < kLanes; ++l) {
       const double rx = x[l] - cx, ry = y[l] - cy, rz = z[l] - cz;
-      const double d2 = rx * rx + ry * ry + rz * rz;
-      d2v[l] = d2 > kTiny2 ? d2 : kTiny2;
-    }
-#pragma omp simd
-    for (std::size_t l = 0; l < kLanes; ++l) div[l] = rsqrt_refined(d2v[l]);
-#pragma omp simd
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const double rx = x[l] - cx, ry = y[l] - cy, rz = z[l] - cz;
-      const double di = div[l];
+      const double di = 1.0 / std::sqrt(rx * rx + ry * ry + rz * rz);
       const double di2 = di * di;
       const double di3 = di * di2;
       const double di5 = di3 * di2;
@@ -148,28 +128,18 @@ void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx,
   const double* __restrict pip = s.pid.data();
   for (std::size_t j = 0; j < np; ++j) {
     const double xj = pxp[j], yj = pyp[j], zj = pzp[j], mj = pmp[j], ij = pip[j];
-    // The self-pair (same sorted index) and exactly coincident pairs get r2 = 1 so that the
-    // inverse root stays finite; the self-pair then has zero mass, a coincident one dx = 0 and
-    // the central potential (u = 0).
-    alignas(64) double r2v[kLanes], irv[kLanes], mv[kLanes];
+    // The self-pair (same sorted index) gets r2 = 1 and zero mass so that it stays finite and
+    // contributes nothing; an exactly coincident pair (with H_g > 0) has u = 0 and dx = 0.
 #pragma omp simd
     for (std::size_t l = 0; l < kLanes; ++l) {
       const double dx = x[l] - xj, dy = y[l] - yj, dz = z[l] - zj;
-      const double r2 = dx * dx + dy * dy + dz * dz;
       const bool self = id[l] == ij;
-      mv[l] = self ? 0.0 : mj;
-      r2v[l] = (self || !(r2 > kTiny2)) ? 1.0 : r2;
-    }
-#pragma omp simd
-    for (std::size_t l = 0; l < kLanes; ++l) irv[l] = rsqrt_refined(r2v[l]);
-#pragma omp simd
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const double dx = x[l] - xj, dy = y[l] - yj, dz = z[l] - zj;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double ir = irv[l];
-      const double mm = mv[l];
+      const double mm = self ? 0.0 : mj;
+      const double r2 = self ? 1.0 : dx * dx + dy * dy + dz * dz;
+      const double r = std::sqrt(r2);
+      const double ir = 1.0 / r;
+      const double u = r * H_inv;
       const bool inside = r2 < H2;
-      const double u = r2 > kTiny2 ? r2 * ir * H_inv : 0.0;
       const double phi = inside ? H_inv * kernel_potential(u) : -ir;
       const double f = inside ? H_inv3 * kernel_force(u) : ir * ir * ir;
       const double mf = mm * f;

@@ -19,6 +19,10 @@
 // are active, so a particle's acceleration is the same whatever the active set. Each target's sum
 // is done by one thread in walk order: results do not depend on the number of threads.
 //
+// Accuracy/cost (32^3 Evrard sphere, eps = 0.001, RMS relative force error against direct
+// summation): theta 0.3: 1.1e-4, 0.4: 2.6e-4 (default), 0.45: 4e-4, 0.5: 6e-4, 0.6: 1.3e-3.
+// A uniform random cube is harder (small forces near its centre): 5.7e-4 at theta 0.4, N = 4000.
+//
 // Potentials exclude the self-interaction (no -G m_i / eps term), so
 // 0.5 * sum_i m_i pot_i is the potential energy.
 #include <cstddef>
@@ -34,9 +38,9 @@ namespace arena::gravity {
 struct GravityParams {
   double G = 1.0;
   double plummer_softening = 0.001;  // Plummer-equivalent eps; support H_g = 3 eps
-  double theta = 0.7;                // opening angle; RMS relative force error ~2e-4 on Evrard 32^3
+  double theta = 0.4;                // opening angle; RMS rel. force error ~3e-4 on Evrard 32^3
   int leaf_size = 8;                 // max particles per leaf
-  int group_size = 32;               // max particles per target group (one walk per group)
+  int group_size = 64;               // max particles per target group (one walk per group)
   int min_multipole_count = 3;       // nodes with fewer particles are always summed directly
 };
 

@@ -3,14 +3,17 @@
 #include <tuple>
 
 #include "core/errors.hpp"
+#include "hydro/anarchy_pu.hpp"
 #include "hydro/density_sph.hpp"
+#include "hydro/gizmo/gizmo_mfm.hpp"
+#include "hydro/gizmo/gizmo_mfv.hpp"
 #include "hydro/pressure_energy.hpp"
 #include "kernels/kernels.hpp"
 
 namespace arena {
 namespace {
 
-using Schemes = std::tuple<DensityEnergy, DensityEntropy, PressureEnergy>;
+using Schemes = std::tuple<DensityEnergy, DensityEntropy, PressureEnergy, AnarchyPu, GizmoMfm, GizmoMfv>;
 using Kernels = std::tuple<kernels::CubicSpline, kernels::QuinticSpline, kernels::WendlandC2>;
 
 template <class K, class Schemes_, std::size_t... I>

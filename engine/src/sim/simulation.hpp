@@ -251,6 +251,16 @@ class Simulation {
           if (!result.converged) failed_id = p.id;
           p.h = result.h;
           pairs += accumulate_density(p, list, {result.n, result.dn_dh, result.at_h_max});
+          // GIZMO (PHYSICS.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
+          // again with n multiplied by w_corr (w_corr is 1 at the first solve: reset at every kick).
+          if constexpr (requires { S::reduce_w_corr(p); })
+            while (S::reduce_w_corr(p)) {
+              const auto again = solve_smoothing_length<K>(p.h, list, config_.h_solver, ensure_radius,
+                                                           S::smoothing_length_correction(p));
+              if (!again.converged) failed_id = p.id;
+              p.h = again.h;
+              pairs += accumulate_density(p, list, {again.n, again.dn_dh, again.at_h_max});
+            }
         }
       }
     }

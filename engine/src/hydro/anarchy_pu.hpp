@@ -1,0 +1,206 @@
+#pragma once
+// ANARCHY-PU (SWIFT "anarchy-pu"; PHYSICS.md 2.4): Pressure-Energy SPH (2.3) with a per-particle
+// viscosity alpha driven by a simplified Cullen & Dehnen shock indicator (the time derivative of
+// div v over the particle's own step), the Balsara switch, and Price (2008) thermal diffusion with
+// its own switch alpha_D. The PU machinery (P-bar, grad-h factor, pressure force, kick, drift) is
+// shared through the pu:: helpers; everything ANARCHY adds lives in AnarchyPuPart only.
+//
+// Loops: density -> gradient (gather: v_sig and the Laplacian of u) -> prepare_force (Balsara,
+// switch updates) -> force (symmetric).
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/errors.hpp"
+#include "hydro/pressure_energy.hpp"
+#include "hydro/sph_common.hpp"
+#include "io/output_field.hpp"
+#include "kernels/kernels.hpp"
+
+namespace arena {
+
+struct AnarchyPuPart : PressureEnergyPart {
+  // Persist across steps (PHYSICS.md 3.2, "must be kept"). alpha < 0 means "not yet initialised
+  // from the parameters" (init_from_ic has no access to them); prepare_force sets it on the first
+  // evaluation.
+  double alpha = -1;        // viscosity alpha_i
+  double alpha_D = 0;       // diffusion alpha_D,i
+  double div_v_prev = 0;    // (div v) at the particle's previous prepare_force (eqs. 13-14)
+  // Gradient loop results. v_sig_grad is kept apart from PartCore::v_sig so that no loop reads a
+  // field of pj that the same loop writes for pj.
+  double v_sig_grad = 0;    // max(2 c_i, max_j [c_i + c_j - 3 mu_ij]) over r < H_i
+  double laplace_u = 0;     // 2 sum_j (m_j/rho_j)(u_i - u_j) dW_i/dr / r
+};
+
+namespace anarchy {
+
+struct Params {
+  pu::Params pu;                  // pu.viscosity.alpha is the *initial* alpha here
+  double alpha_max = 2.0;
+  double alpha_min = 0.0;
+  double viscosity_length = 0.25;  // ell: decay time tau = H / (ell c)
+  double diffusion_alpha_initial = 0.0;
+  double diffusion_beta = 0.01;
+  double diffusion_alpha_max = 1.0;
+  double diffusion_alpha_min = 0.0;
+  double kernel_gamma = kernels::WendlandC2::gamma;  // H = gamma_K h in the switches
+};
+
+// gamma_K of the kernel named in Scheme.kernel (the switches need H, prepare_force only gets h).
+inline double kernel_gamma_for(const std::string& name) {
+  if (name == kernels::CubicSpline::name) return kernels::CubicSpline::gamma;
+  if (name == kernels::QuinticSpline::name) return kernels::QuinticSpline::gamma;
+  if (name == kernels::WendlandC2::name) return kernels::WendlandC2::gamma;
+  throw InputError("Scheme.kernel '" + name + "' is not a known kernel (anarchy-pu)");
+}
+
+// The switch update of PHYSICS.md 2.4, steps 1-6, for a particle whose B, c, v_sig_grad and
+// laplace_u are current. dt is the particle's current (ending) step, 0 on the first evaluation.
+template <class Part>
+void update_switches(Part& p, const Params& params, double dt) {
+  const double H = params.kernel_gamma * p.h;
+  const double H_inv = 1.0 / H;
+  // 1. (div v)-dot over the particle's own step; 0 when dt = 0.
+  const double div_v_dot = dt > 0 ? (p.div_v - p.div_v_prev) / dt : 0.0;
+  p.div_v_prev = p.div_v;
+  // 2-3. Shock indicator and local alpha (v_sig^2 / 4: SWIFT's v_sig is a sum of two speeds).
+  const double S = H * H * std::max(0.0, -div_v_dot);
+  const double denominator = S + 0.25 * p.v_sig_grad * p.v_sig_grad;
+  const double alpha_loc = denominator > 0 ? params.alpha_max * S / denominator : 0.0;
+  // 4. Rise at once, or decay towards alpha_loc on tau = H / (ell c).
+  if (alpha_loc > p.alpha)
+    p.alpha = alpha_loc;
+  else
+    p.alpha = alpha_loc + (p.alpha - alpha_loc) * std::exp(-params.viscosity_length * p.c * dt * H_inv);
+  // 5.
+  p.alpha = std::max(p.alpha, params.alpha_min);
+  // 6. Diffusion switch: source beta_D H lap(u)/sqrt(u) (signed), decay at rate v_sig / H.
+  const double source = p.u > 0 ? params.diffusion_beta * H * p.laplace_u / std::sqrt(p.u) : 0.0;
+  const double dalpha_D_dt = source - (p.alpha_D - params.diffusion_alpha_min) * p.v_sig_grad * H_inv;
+  p.alpha_D = std::clamp(p.alpha_D + dalpha_D_dt * dt, params.diffusion_alpha_min, params.diffusion_alpha_max);
+}
+
+}  // namespace anarchy
+
+struct AnarchyPu {
+  using Part = AnarchyPuPart;
+  using Params = anarchy::Params;
+  static constexpr std::string_view name = "anarchy-pu";
+  static constexpr std::string_view description =
+      "ANARCHY-PU: Pressure-Energy SPH with variable viscosity and thermal diffusion switches";
+  static constexpr bool has_gradient_loop = true;
+
+  static Params read_params(ParameterFile& file) {
+    Params params;
+    params.pu = pu::read_params(file, 0.1);  // SPH.viscosity_alpha (initial) and SPH.u_change_timestep
+    params.alpha_max = file.get_double("SPH.viscosity_alpha_max", params.alpha_max);
+    params.alpha_min = file.get_double("SPH.viscosity_alpha_min", params.alpha_min);
+    params.viscosity_length = file.get_double("SPH.viscosity_length", params.viscosity_length);
+    params.diffusion_alpha_initial = file.get_double("SPH.diffusion_alpha", params.diffusion_alpha_initial);
+    params.diffusion_beta = file.get_double("SPH.diffusion_beta", params.diffusion_beta);
+    params.diffusion_alpha_max = file.get_double("SPH.diffusion_alpha_max", params.diffusion_alpha_max);
+    params.diffusion_alpha_min = file.get_double("SPH.diffusion_alpha_min", params.diffusion_alpha_min);
+    // Same key and default as RunConfig::kernel (which has already read it), so the value agrees.
+    params.kernel_gamma = anarchy::kernel_gamma_for(file.get_string("Scheme.kernel", "wendland-c2"));
+    if (params.alpha_min > params.alpha_max || params.diffusion_alpha_min > params.diffusion_alpha_max)
+      throw InputError(file.path() + ": SPH viscosity/diffusion alpha_min must not exceed alpha_max");
+    return params;
+  }
+
+  static void init_from_ic(Part& p, double u) {
+    p.u = p.u_full = u;
+    p.alpha = -1;  // set from the parameters at the first prepare_force
+    p.div_v_prev = 0;
+  }
+  static void after_first_density(Part&) {}
+
+  static void density_reset(Part& p) { pu::density_reset(p); }
+  static void density_self(Part& p, double w0, double dw0_dh) { pu::density_self(p, w0, dw0_dh); }
+  static void density_pair(Part& pi, const Part& pj, const DensityPair& pair) { pu::density_pair(pi, pj, pair); }
+  // c from the fresh P-bar and rho now, because the gradient loop (before prepare_force) reads it.
+  static void density_finish(Part& p, const DensityContext& ctx) {
+    pu::density_finish(p, ctx);
+    pu::update_sound_speed(p);
+  }
+
+  // Gradient loop (gather, r < H_i): writes only pi's v_sig_grad and laplace_u; reads pj's
+  // c, u, m, rho, v (none written by this loop).
+  static void gradient_reset(Part& p) {
+    p.v_sig_grad = 2.0 * p.c;
+    p.laplace_u = 0;
+  }
+  static void gradient_pair(Part& pi, const Part& pj, const DensityPair& pair) {
+    if (!(pair.r > 0)) return;
+    const double r_inv = 1.0 / pair.r;
+    const double mu = std::min(dot(pi.v - pj.v, pair.dx), 0.0) * r_inv;
+    pi.v_sig_grad = std::max(pi.v_sig_grad, pi.c + pj.c - sph::viscosity_beta * mu);
+    pi.laplace_u += 2.0 * pj.m / pj.rho * (pi.u - pj.u) * pair.Wi.dw_dr * r_inv;
+  }
+  static void gradient_finish(Part& p) { p.v_sig = p.v_sig_grad; }  // the time-step signal velocity
+
+  static void prepare_force(Part& p, const Params& params, double dt_current) {
+    if (p.alpha < 0) {  // first evaluation: the initial switches of the parameter file
+      p.alpha = params.pu.viscosity.alpha;
+      p.alpha_D = params.diffusion_alpha_initial;
+    }
+    p.balsara = sph::balsara(p, 1.0);  // without alpha (PHYSICS.md 2.4)
+    anarchy::update_switches(p, params, dt_current);
+  }
+
+  static void force_reset(Part& p) { pu::force_reset(p); }
+
+  // One side of the symmetric force pair: PU pressure force, switched viscosity with the mean
+  // gradient-loop signal velocity, and thermal diffusion (PHYSICS.md 2.4, "Force loop").
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
+    const Vec3 v_ij = pi.v - pj.v;
+    pu::pressure_force(pi, pj, pair, v_ij);
+    const double dvdx = dot(v_ij, pair.dx);
+    const double mu = std::min(dvdx, 0.0) * pair.r_inv;
+    const double rho_sum_inv = 1.0 / (pi.rho + pj.rho);
+    const double v_sig_mean = 0.5 * (pi.v_sig_grad + pj.v_sig_grad);
+    const double nu = -0.25 * (pi.alpha + pj.alpha) * (pi.balsara + pj.balsara) * mu * v_sig_mean * rho_sum_inv;
+    const double dW_sum = pair.dWi_dr + pair.dWj_dr;
+    const double g_mean = 0.5 * dW_sum * pair.r_inv;
+    pi.a_hydro -= (pj.m * nu * g_mean) * pair.dx;
+    const double v_D = std::max(pi.c + pj.c + mu, 0.0);
+    const double alpha_D_mean = 0.5 * (pi.alpha_D + pj.alpha_D);
+    pi.du_dt += pj.m * (0.5 * nu * dvdx * g_mean + alpha_D_mean * v_D * (pi.u - pj.u) * dW_sum * rho_sum_inv);
+  }
+  static void end_force(Part& p) { p.dh_dt *= p.h / 3.0; }
+
+  static double timestep(const Part& p, const Params& params, double cfl, double kernel_gamma) {
+    double dt = sph::cfl_timestep(p, cfl, kernel_gamma);  // p.v_sig = gradient-loop v_sig
+    if (params.pu.u_change_timestep) dt = std::min(dt, pu::u_change_timestep(p));
+    return dt;
+  }
+  static void kick(Part& p, double dt) { pu::kick(p, dt); }
+  static void reset_predicted(Part& p) {
+    p.v = p.v_full;
+    p.u = p.u_full;
+  }
+  static void drift(Part& p, double dt) { pu::drift(p, dt); }
+
+  static double internal_energy(const Part& p) { return p.u; }
+  static double pressure(const Part& p) { return p.P; }
+
+  static std::vector<OutputField<Part>> output_fields() {
+    return {
+        {"VelocityDivergences", "Velocity divergence from the density loop", units::inverse_time, 1,
+         [](const Part& p, double* out) { out[0] = p.div_v; }},
+        {"BalsaraSwitch", "Balsara factor (without alpha)", units::none, 1,
+         [](const Part& p, double* out) { out[0] = p.balsara; }},
+        {"ViscosityParameters", "Artificial viscosity alpha of the particles", units::none, 1,
+         [](const Part& p, double* out) { out[0] = p.alpha; }},
+        {"DiffusionParameters", "Thermal diffusion alpha_D of the particles", units::none, 1,
+         [](const Part& p, double* out) { out[0] = p.alpha_D; }},
+        {"LaplacianInternalEnergies", "Laplacian of the internal energy from the gradient loop",
+         UnitExponents{0, 0, -2}, 1, [](const Part& p, double* out) { out[0] = p.laplace_u; }},
+        {"SignalVelocities", "Signal velocity from the gradient loop", units::velocity, 1,
+         [](const Part& p, double* out) { out[0] = p.v_sig_grad; }},
+    };
+  }
+};
+
+}  // namespace arena

@@ -1,0 +1,237 @@
+#pragma once
+// GIZMO (SPH-ALE; Hopkins 2015) machinery shared by MFM and MFV (PHYSICS.md 2.5): the particle
+// state, the run-time parameters, the density loop (volume, E matrix, condition number and w_corr)
+// and the gradient loop (matrix gradients with the SPH fallback, neighbour extrema for the cell
+// limiter). SWIFT@2019 src/hydro/GizmoMFM|GizmoMFV/hydro.h, hydro_gradients_gizmo.h.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/errors.hpp"
+#include "core/parameters.hpp"
+#include "core/particle.hpp"
+#include "hydro/gizmo/riemann_hllc.hpp"
+#include "hydro/pair_geometry.hpp"
+
+namespace arena::gizmo {
+
+// const.h of SWIFT: const_gizmo_max_condition_number, const_gizmo_min_wcorr,
+// const_gizmo_w_correction_factor.
+constexpr double max_condition_number = 100.0;
+constexpr double min_w_corr = 0.5;
+constexpr double w_corr_factor = 0.9;
+
+// Symmetric use only needs a general 3x3 matrix (row-major).
+struct Mat3 {
+  std::array<double, 9> a{};
+  double& operator()(int i, int j) { return a[3 * i + j]; }
+  double operator()(int i, int j) const { return a[3 * i + j]; }
+};
+
+inline Vec3 operator*(const Mat3& m, const Vec3& v) {
+  return {m(0, 0) * v.x + m(0, 1) * v.y + m(0, 2) * v.z, m(1, 0) * v.x + m(1, 1) * v.y + m(1, 2) * v.z,
+          m(2, 0) * v.x + m(2, 1) * v.y + m(2, 2) * v.z};
+}
+
+inline double frobenius2(const Mat3& m) {
+  double s = 0;
+  for (double x : m.a) s += x * x;
+  return s;
+}
+
+// Inverse by cofactors; false (and `inv` zero) when singular or not finite.
+inline bool invert(const Mat3& m, Mat3& inv) {
+  const double c00 = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
+  const double c01 = m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2);
+  const double c02 = m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0);
+  const double det = m(0, 0) * c00 + m(0, 1) * c01 + m(0, 2) * c02;
+  inv = {};
+  if (!(det != 0) || !std::isfinite(det)) return false;
+  const double d = 1.0 / det;
+  inv(0, 0) = c00 * d;
+  inv(0, 1) = (m(0, 2) * m(2, 1) - m(0, 1) * m(2, 2)) * d;
+  inv(0, 2) = (m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1)) * d;
+  inv(1, 0) = c01 * d;
+  inv(1, 1) = (m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0)) * d;
+  inv(1, 2) = (m(0, 2) * m(1, 0) - m(0, 0) * m(1, 2)) * d;
+  inv(2, 0) = c02 * d;
+  inv(2, 1) = (m(0, 1) * m(2, 0) - m(0, 0) * m(2, 1)) * d;
+  inv(2, 2) = (m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) * d;
+  for (double x : inv.a)
+    if (!std::isfinite(x)) {
+      inv = {};
+      return false;
+    }
+  return true;
+}
+
+// cond = (1/3) sqrt(|E|_F^2 |E^-1|_F^2) (PHYSICS.md 2.5); a singular E is +inf. Sets B = E^-1
+// (zero when singular, so that a stale singular B contributes no face area).
+inline double invert_with_condition(const Mat3& E, Mat3& B) {
+  if (!invert(E, B)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(frobenius2(E) * frobenius2(B)) / 3.0;
+}
+
+// Primitive index: 0 rho, 1-3 w_x, w_y, w_z, 4 P.
+constexpr int n_primitives = 5;
+
+struct GizmoPart : PartCore {
+  // Conserved Q = (m, p, E); m is PartCore::m, E the total thermal energy m u.
+  Vec3 momentum;
+  double energy = 0;
+  // Primitives W = (rho, w, P); rho is PartCore::rho. c = sqrt(gamma P / rho).
+  Vec3 w;
+  double P = 0;
+  double c = 0;
+  // Geometry from the density loop.
+  double volume = 0;
+  double kernel_sum = 0;  // V^-1 accumulator
+  Mat3 E;                 // E_i accumulator
+  Mat3 B;                 // E_i^-1
+  double condition = 0;
+  double w_corr = 1;
+  // Gradients of the primitives and the cell-limiter data.
+  std::array<Vec3, n_primitives> gradient{};
+  std::array<double, n_primitives> phi_min{}, phi_max{};
+  double r_max = 0;
+  // Flux rates from the latest force loop (2019 scheme). v_max is PartCore::v_sig.
+  double dm_dt = 0;
+  Vec3 dp_dt;
+  double dE_dt = 0;
+  Vec3 mass_flux_dx;  // sum_j F_m,ij x_ij (MFV gravity work term)
+  // HEAD conservative exchange: time-integrated fluxes, applied at kick2. flux_dt is the step
+  // being closed (set in prepare_force) and -1 once kick2 has applied them ("inactive").
+  // Active particles write their own; an active neighbour adds into an inactive particle's
+  // sums atomically (the only write to a neighbour, and only in this mode).
+  mutable double exchange_m = 0;
+  mutable std::array<double, 3> exchange_p{};
+  mutable double exchange_E = 0;
+  double flux_dt = -1;
+  bool exchange_mode = false;  // Gizmo.conservative_flux_exchange, copied in prepare_force
+};
+
+inline double primitive(const GizmoPart& p, int k) {
+  switch (k) {
+    case 0: return p.rho;
+    case 1: return p.w.x;
+    case 2: return p.w.y;
+    case 3: return p.w.z;
+    default: return p.P;
+  }
+}
+
+inline bool well_behaved(const GizmoPart& p) { return p.w_corr > min_w_corr; }
+
+struct Params {
+  bool cell_limiter = true;
+  bool face_limiter = true;
+  bool limiter_include_self = false;        // include phi_i in the cell extrema (alpha >= 0)
+  bool conservative_flux_exchange = false;  // HEAD option; the 2019 rates are the default
+  HllcVariant hllc_variant = HllcVariant::toro;
+};
+
+inline Params read_params(ParameterFile& file) {
+  Params p;
+  p.cell_limiter = file.get_bool("Gizmo.cell_limiter", true);
+  p.face_limiter = file.get_bool("Gizmo.face_limiter", true);
+  p.limiter_include_self = file.get_bool("Gizmo.slope_limiter_include_self", false);
+  p.conservative_flux_exchange = file.get_bool("Gizmo.conservative_flux_exchange", false);
+  const std::string variant = file.get_string("Gizmo.hllc_variant", "toro");
+  if (variant == "toro")
+    p.hllc_variant = HllcVariant::toro;
+  else if (variant == "swift2019")
+    p.hllc_variant = HllcVariant::swift2019;
+  else
+    throw InputError(file.path() + ": Gizmo.hllc_variant must be toro or swift2019, not '" + variant +
+                                "'");
+  return p;
+}
+
+// Rescue of hydro_unphysical.h (GIZMO_UNPHYSICAL_RESCUE): negative "mass" or "energy" is set to
+// 0, and a zero one makes the whole state vacuum.
+inline void rescue(double& mass, Vec3& velocity, double& energy) {
+  if (mass < 0) mass = 0;
+  if (energy < 0) energy = 0;
+  if (mass == 0 || energy == 0) {
+    mass = 0;
+    velocity = {};
+    energy = 0;
+  }
+}
+
+inline void update_sound_speed(GizmoPart& p) { p.c = sound_speed(p.rho, p.P, hydro_gamma); }
+
+// ---- density loop (gather) -------------------------------------------------------------------
+inline void density_reset(GizmoPart& p) {
+  p.kernel_sum = 0;
+  p.E = {};
+}
+inline void density_self(GizmoPart& p, double w0) { p.kernel_sum += w0; }
+// E_i = sum_j (x_j - x_i)(x_j - x_i)^T W_i, self excluded; dx = x_i - x_j gives the same product.
+inline void density_pair(GizmoPart& pi, const DensityPair& pair) {
+  const double W = pair.Wi.w;
+  pi.kernel_sum += W;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) pi.E(a, b) += pair.dx[a] * pair.dx[b] * W;
+}
+
+// Primitives from Q and V (divide by V, not rho), with the rescue.
+inline void primitives_from_conserved(GizmoPart& p) {
+  double rho = p.volume > 0 ? p.m / p.volume : 0.0;
+  Vec3 w = p.m > 0 ? p.momentum * (1.0 / p.m) : Vec3{};
+  double P = p.volume > 0 ? (hydro_gamma - 1.0) * p.energy / p.volume : 0.0;
+  rescue(rho, w, P);
+  p.rho = rho;
+  p.w = w;
+  p.P = P;
+  update_sound_speed(p);
+}
+
+inline void density_finish(GizmoPart& p) {
+  p.volume = p.kernel_sum > 0 ? 1.0 / p.kernel_sum : 0.0;
+  p.condition = invert_with_condition(p.E, p.B);
+  primitives_from_conserved(p);
+}
+
+// The w_corr step of fvpm_compute_volume_and_matrix: true when w_corr was reduced and the h solve
+// must be repeated with n multiplied by the new w_corr.
+inline bool reduce_w_corr(GizmoPart& p) {
+  if (p.condition > max_condition_number && p.w_corr > min_w_corr) {
+    p.w_corr *= w_corr_factor;
+    return true;
+  }
+  return false;
+}
+
+// ---- gradient loop (gather) ------------------------------------------------------------------
+inline void gradient_reset(GizmoPart& p) {
+  p.gradient = {};
+  p.phi_min.fill(std::numeric_limits<double>::infinity());
+  p.phi_max.fill(-std::numeric_limits<double>::infinity());
+  p.r_max = 0;
+  p.v_sig = 0;  // v_max is reset in prepare-gradient
+}
+
+// Well-behaved: sum (phi_j - phi_i)(x_j - x_i) W_i (B applied at the end); otherwise the SPH
+// fallback sum (phi_j - phi_i) grad_i W_i (V applied at the end).
+inline void gradient_pair(GizmoPart& pi, const GizmoPart& pj, const DensityPair& pair) {
+  const bool matrix = well_behaved(pi);
+  const Vec3 weight = matrix ? (-pair.Wi.w) * pair.dx
+                             : (pair.r > 0 ? pair.Wi.dw_dr / pair.r : 0.0) * pair.dx;
+  for (int k = 0; k < n_primitives; ++k) {
+    const double phi_j = primitive(pj, k);
+    pi.gradient[k] += (phi_j - primitive(pi, k)) * weight;
+    pi.phi_min[k] = std::min(pi.phi_min[k], phi_j);
+    pi.phi_max[k] = std::max(pi.phi_max[k], phi_j);
+  }
+  pi.r_max = std::max(pi.r_max, pair.r);
+}
+
+inline void gradient_finish(GizmoPart& p) {
+  const bool matrix = well_behaved(p);
+  for (auto& g : p.gradient) g = matrix ? p.B * g : p.volume * g;
+}
+
+}  // namespace arena::gizmo

@@ -1,0 +1,188 @@
+#pragma once
+// GizmoScheme<Policy>: the scheme interface (hydro/scheme_concept.hpp) shared by GIZMO-MFM and
+// GIZMO-MFV (PHYSICS.md 2.5-2.7, 3.2-3.4). Policy (gizmo_mfm.hpp, gizmo_mfv.hpp) supplies the name,
+// the Riemann flux and whether mass flows.
+//
+// Time integration (normative, SWIFT@2019): the force loop leaves flux RATES dQ/dt; each half-kick
+// adds rate x dt to Q; the drift predicts the primitives from the rates. Option
+// Gizmo.conservative_flux_exchange (SWIFT@HEAD): the force loop integrates the fluxes over
+// min(dt_i, dt_j) and gives inactive neighbours their share, kick2 applies them once, and the
+// drift predicts the primitives from their gradients.
+#include <cmath>
+#include <numbers>
+#include <string_view>
+#include <vector>
+
+#include "hydro/gizmo/gizmo_common.hpp"
+#include "hydro/gizmo/gizmo_flux.hpp"
+#include "io/output_field.hpp"
+
+namespace arena::gizmo {
+
+// exp(x) with SWIFT's 4th-order series for |x| < 0.2 (approx_expf).
+inline double exp_factor(double x) {
+  if (std::abs(x) < 0.2) return 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x / 24.0)));
+  return std::exp(x);
+}
+
+template <class Policy>
+struct GizmoScheme {
+  using Part = GizmoPart;
+  using Params = gizmo::Params;
+  static constexpr std::string_view name = Policy::name;
+  static constexpr std::string_view description = Policy::description;
+  static constexpr bool has_gradient_loop = true;
+  static constexpr bool has_mass_flux = Policy::mass_flux;
+
+  static Params read_params(ParameterFile& file) { return gizmo::read_params(file); }
+
+  // Q from the ICs: p = m v, E = m u.
+  static void init_from_ic(Part& p, double u) {
+    p.momentum = p.m * p.v;
+    p.energy = p.m * u;
+    p.w = p.v;
+    p.w_corr = 1;
+    p.flux_dt = -1;
+  }
+  static void after_first_density(Part&) {}
+
+  // ---- density loop and the w_corr hooks of Simulation::density_stage ----------------------
+  static void density_reset(Part& p) { gizmo::density_reset(p); }
+  static void density_self(Part& p, double w0, double) { gizmo::density_self(p, w0); }
+  static void density_pair(Part& pi, const Part&, const DensityPair& pair) { gizmo::density_pair(pi, pair); }
+  static void density_finish(Part& p, const DensityContext&) { gizmo::density_finish(p); }
+  static double smoothing_length_correction(const Part& p) { return p.w_corr; }
+  static bool reduce_w_corr(Part& p) { return gizmo::reduce_w_corr(p); }
+
+  // ---- gradient loop -------------------------------------------------------------------------
+  static void gradient_reset(Part& p) { gizmo::gradient_reset(p); }
+  static void gradient_pair(Part& pi, const Part& pj, const DensityPair& pair) { gizmo::gradient_pair(pi, pj, pair); }
+  static void gradient_finish(Part& p) { gizmo::gradient_finish(p); }
+
+  // ---- force (flux) loop ---------------------------------------------------------------------
+  // The cell limiter runs here (it needs only i's own data and the parameters); then the rates
+  // are zeroed. dt_current is the step being closed (0 at the initial evaluation).
+  static void prepare_force(Part& p, const Params& params, double dt_current) {
+    if (params.cell_limiter)
+      for (int k = 0; k < n_primitives; ++k) {
+        const double phi = primitive(p, k);
+        double lo = p.phi_min[k], hi = p.phi_max[k];
+        if (params.limiter_include_self) lo = std::min(lo, phi), hi = std::max(hi, phi);
+        limit_cell_gradient(p.gradient[k], phi, lo, hi, p.r_max);
+      }
+    p.dm_dt = 0;
+    p.dp_dt = {};
+    p.dE_dt = 0;
+    p.mass_flux_dx = {};
+    p.dh_dt = 0;
+    p.exchange_mode = params.conservative_flux_exchange;
+    if (p.exchange_mode) p.flux_dt = dt_current;
+  }
+  static void force_reset(Part&) {}
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params& params) {
+    flux_pair<Policy>(pi, pj, pair, params);
+  }
+  static void end_force(Part& p) {
+    p.dh_dt *= p.h / 3.0;
+    p.a_hydro = p.m > 0 ? p.dp_dt * (1.0 / p.m) : Vec3{};  // informative; the drift uses the rates
+  }
+
+  // Delta t = C_CFL R / v_max with R = (3V/4pi)^(1/3), v_max = max(|w - v| + c, neighbour max).
+  static double timestep(const Part& p, const Params&, double cfl, double) {
+    const double v_max = std::max(norm(p.w - p.v_full) + p.c, p.v_sig);
+    const double R = std::cbrt(3.0 * p.volume / (4.0 * std::numbers::pi));
+    return v_max > 0 ? cfl * R / v_max : HUGE_VAL;
+  }
+
+  // Half-kick (PHYSICS.md 2.5 "Kick"): gravity with the mass before the flux update, then the
+  // fluxes, the energy floor and the rescue; v_full = p/m; w_corr = 1.
+  static void kick(Part& p, double dt) {
+    p.momentum += (p.m * dt) * p.a_grav;
+    if constexpr (Policy::mass_flux) p.energy -= 0.5 * dt * dot(p.mass_flux_dx, p.a_grav);
+    if (!p.exchange_mode) {
+      p.m += p.dm_dt * dt;
+      p.momentum += p.dp_dt * dt;
+      p.energy += p.dE_dt * dt;
+      finish_kick(p);
+    } else if (p.flux_dt >= 0) {  // kick2 closing a step: apply the exchanged fluxes once
+      p.m += p.exchange_m;
+      p.momentum += Vec3{p.exchange_p[0], p.exchange_p[1], p.exchange_p[2]};
+      p.energy += p.exchange_E;
+      p.exchange_m = p.exchange_E = 0;
+      p.exchange_p = {};
+      p.flux_dt = -1;
+      finish_kick(p);
+      primitives_from_conserved(p);  // the gradient drift starts from the updated state
+    } else {
+      finish_kick(p);
+    }
+  }
+  static void reset_predicted(Part& p) { p.v = p.v_full; }
+
+  static void drift(Part& p, double dt) {
+    const double factor = exp_factor(p.dh_dt * dt / p.h);
+    if (factor > 0 && factor < 2) p.h *= factor;  // rho is not rescaled geometrically
+    if (!p.exchange_mode) {
+      if constexpr (Policy::mass_flux)
+        if (p.volume > 0) p.rho += p.dm_dt * dt / p.volume;
+      if (p.m > 0) {
+        p.w += p.dp_dt * (dt / p.m);
+        p.P = (hydro_gamma - 1.0) * p.rho * (p.energy + p.dE_dt * dt) / p.m;
+      }
+    } else {
+      drift_with_gradients(p, dt);
+    }
+    p.w += dt * p.a_grav;  // once per drift interval (pitfall 6.12)
+    p.v += dt * p.a_grav;  // the particle velocity feels gravity only
+    rescue(p.rho, p.w, p.P);
+    update_sound_speed(p);
+  }
+
+  static double internal_energy(const Part& p) { return p.m > 0 ? p.energy / p.m : 0.0; }
+  static double pressure(const Part& p) { return p.P; }
+
+  static std::vector<OutputField<Part>> output_fields() {
+    return {
+        {"Volumes", "Particle volumes V = 1 / sum_j W(r_ij, h_i)", {0, 3, 0}, 1,
+         [](const Part& p, double* o) { o[0] = p.volume; }},
+        {"FluidVelocities", "Primitive (fluid) velocities w", units::velocity, 3,
+         [](const Part& p, double* o) { o[0] = p.w.x, o[1] = p.w.y, o[2] = p.w.z; }},
+        {"ThermalEnergies", "Conserved thermal energies E = m u", {1, 2, -2}, 1,
+         [](const Part& p, double* o) { o[0] = p.energy; }},
+        {"DensityGradients", "Limited density gradients", {1, -4, 0}, 3,
+         [](const Part& p, double* o) { o[0] = p.gradient[0].x, o[1] = p.gradient[0].y, o[2] = p.gradient[0].z; }},
+        {"PressureGradients", "Limited pressure gradients", {1, -2, -2}, 3,
+         [](const Part& p, double* o) { o[0] = p.gradient[4].x, o[1] = p.gradient[4].y, o[2] = p.gradient[4].z; }},
+        {"ConditionNumbers", "Condition number of the E matrix", units::none, 1,
+         [](const Part& p, double* o) { o[0] = std::isfinite(p.condition) ? p.condition : -1.0; }},
+        {"GradientCorrections", "w_corr of the last density loop (SPH fallback below 0.5)", units::none, 1,
+         [](const Part& p, double* o) { o[0] = p.w_corr; }},
+        {"MaxSignalVelocities", "Largest pair signal speed of the last flux loop", units::velocity, 1,
+         [](const Part& p, double* o) { o[0] = p.v_sig; }},
+    };
+  }
+
+ private:
+  static void finish_kick(Part& p) {
+    if (p.energy < 0) p.energy = 0;  // E >= m u_min, u_min = 0
+    rescue(p.m, p.momentum, p.energy);
+    p.v_full = p.m > 0 ? p.momentum * (1.0 / p.m) : Vec3{};
+    p.v = p.v_full;
+    p.w_corr = 1;
+  }
+
+  // HEAD option: the primitives are predicted from their gradients (Euler equations in primitive
+  // form, advection relative to the particle velocity), not from the flux rates.
+  static void drift_with_gradients(Part& p, double dt) {
+    if (!(p.rho > 0)) return;
+    const auto& g = p.gradient;
+    const double div_w = g[1].x + g[2].y + g[3].z;
+    const Vec3 dv = p.w - p.v;
+    const double rho = p.rho, P = p.P;
+    p.rho -= dt * (rho * div_w + dot(dv, g[0]));
+    p.w -= dt * (Vec3{dot(dv, g[1]), dot(dv, g[2]), dot(dv, g[3])} + g[4] * (1.0 / rho));
+    p.P -= dt * (hydro_gamma * P * div_w + dot(dv, g[4]));
+  }
+};
+
+}  // namespace arena::gizmo

@@ -1,0 +1,73 @@
+#pragma once
+// Helpers for tests that run small simulations in-process: lattice ICs and a default config.
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <unistd.h>
+
+#include "io/hdf5_io.hpp"
+#include "sim/run_config.hpp"
+#include "sim/simulation.hpp"
+
+namespace arena::test {
+
+// n^3 particles at cell centres of a periodic box of side `side`, mass from rho, uniform u,
+// optional seeded jitter of `jitter` x spacing per axis; h = eta x spacing.
+inline InitialConditions lattice(int n, double rho = 1.0, double u = 1.0, double jitter = 0.0,
+                                 unsigned seed = 1, double side = 1.0) {
+  InitialConditions ic;
+  ic.box.size = {side, side, side};
+  ic.box.periodic = true;
+  const double dx = side / n;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::uint64_t id = 1;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        Vec3 x{(i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx};
+        for (int a = 0; a < 3; ++a) x[a] += jitter * dx * uniform(rng);
+        ic.box.wrap(x);
+        ic.x.push_back(x);
+        ic.v.push_back({});
+        ic.m.push_back(rho * dx * dx * dx);
+        ic.h.push_back(1.2348 * dx);
+        ic.u.push_back(u);
+        ic.id.push_back(id++);
+      }
+  return ic;
+}
+
+// Unique per process and call: ctest runs test cases of one binary concurrently.
+inline std::string temporary_directory(const std::string& name) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("arena-test-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+inline RunConfig config_for(const std::string& name, double t_end, double dt_max = 1e-2) {
+  RunConfig c;
+  c.time_end = t_end;
+  c.dt_max = dt_max;
+  c.dt_min = 1e-12;
+  c.output_dir = temporary_directory(name);
+  return c;
+}
+
+// Total energy (kinetic + thermal) and momentum of a particle set.
+template <class S, class Part>
+void totals(const std::vector<Part>& parts, double& energy, Vec3& momentum) {
+  energy = 0;
+  momentum = {};
+  for (const auto& p : parts) {
+    energy += 0.5 * p.m * norm2(p.v) + p.m * S::internal_energy(p);
+    momentum += p.m * p.v;
+  }
+}
+
+}  // namespace arena::testing

@@ -1,0 +1,410 @@
+// Tests of ANARCHY-PU (hydro/anarchy_pu.hpp; PHYSICS.md 2.4): the viscosity switch (rest, shear,
+// blast front, decay on tau = H/(ell c)), the diffusion switch (uniform u, contact), the pair
+// terms, and energy and momentum conservation in short in-process runs on small lattices.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "hydro/anarchy_pu.hpp"
+#include "sim_helpers.hpp"
+
+using namespace arena;
+using Kernel = kernels::WendlandC2;
+using Sim = Simulation<AnarchyPu, Kernel>;
+using Part = AnarchyPuPart;
+
+namespace {
+
+// Scheme parameters as a parameter file would give them (every key defaulted unless set).
+AnarchyPu::Params params_from(const std::string& yaml = "") {
+  auto file = ParameterFile::from_string("Scheme:\n  kernel: wendland-c2\n" + yaml);
+  return AnarchyPu::read_params(file);
+}
+
+double H_of(const Part& p) { return Kernel::gamma * p.h; }
+
+// Particles indexed by id - 1 (the engine reorders them along a Morton curve).
+std::vector<const Part*> by_id(Sim& sim) {
+  std::vector<const Part*> out(sim.particles().size());
+  for (const auto& p : sim.particles()) out[p.id - 1] = &p;
+  return out;
+}
+
+double max_of(Sim& sim, double Part::*field) {
+  double m = -HUGE_VAL;
+  for (const auto& p : sim.particles()) m = std::max(m, p.*field);
+  return m;
+}
+
+// A small Sedov-like blast: n^3 cold lattice, the 8 particles around the centre share E = 1.
+InitialConditions blast_ic(int n) {
+  auto ic = test::lattice(n, 1.0, 1.5e-6);
+  std::vector<std::size_t> order(ic.x.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto r2 = [&](std::size_t i) { return norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}); };
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return r2(a) < r2(b); });
+  for (int k = 0; k < 8; ++k) ic.u[order[k]] = 1.0 / (8 * ic.m[order[k]]);
+  return ic;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Parameters and the per-particle pieces.
+
+TEST(AnarchyPu, ParameterDefaultsAreSwiftValues) {
+  const auto p = params_from();
+  EXPECT_DOUBLE_EQ(p.pu.viscosity.alpha, 0.1);
+  EXPECT_DOUBLE_EQ(p.alpha_max, 2.0);
+  EXPECT_DOUBLE_EQ(p.alpha_min, 0.0);
+  EXPECT_DOUBLE_EQ(p.viscosity_length, 0.25);
+  EXPECT_DOUBLE_EQ(p.diffusion_alpha_initial, 0.0);
+  EXPECT_DOUBLE_EQ(p.diffusion_beta, 0.01);
+  EXPECT_DOUBLE_EQ(p.diffusion_alpha_max, 1.0);
+  EXPECT_DOUBLE_EQ(p.diffusion_alpha_min, 0.0);
+  EXPECT_TRUE(p.pu.u_change_timestep);
+  EXPECT_DOUBLE_EQ(p.kernel_gamma, Kernel::gamma);
+  auto file = ParameterFile::from_string(
+      "Scheme: {kernel: cubic-spline}\nSPH: {viscosity_alpha: 0.3, viscosity_alpha_max: 1.5, viscosity_length: 0.1,"
+      " diffusion_beta: 0.02, u_change_timestep: false}\n");
+  const auto q = AnarchyPu::read_params(file);
+  EXPECT_DOUBLE_EQ(q.pu.viscosity.alpha, 0.3);
+  EXPECT_DOUBLE_EQ(q.alpha_max, 1.5);
+  EXPECT_DOUBLE_EQ(q.viscosity_length, 0.1);
+  EXPECT_DOUBLE_EQ(q.diffusion_beta, 0.02);
+  EXPECT_FALSE(q.pu.u_change_timestep);
+  EXPECT_DOUBLE_EQ(q.kernel_gamma, kernels::CubicSpline::gamma);
+  EXPECT_NO_THROW(file.check_unknown());
+}
+
+// Steps 1-6 of the switch update on one particle, against the formulas written out by hand.
+TEST(AnarchyPu, SwitchUpdateFormulas) {
+  const auto params = params_from();
+  Part p;
+  p.h = 0.1;
+  p.c = 2.0;
+  p.u = 4.0;
+  p.v_sig_grad = 5.0;
+  const double H = Kernel::gamma * p.h;
+
+  // First evaluation (dt = 0): alpha takes its initial value and nothing else moves.
+  p.alpha = -1;
+  p.div_v = -3.0;
+  p.laplace_u = 7.0;
+  AnarchyPu::prepare_force(p, params, 0.0);
+  EXPECT_DOUBLE_EQ(p.alpha, 0.1);
+  EXPECT_DOUBLE_EQ(p.alpha_D, 0.0);
+  EXPECT_DOUBLE_EQ(p.div_v_prev, -3.0);
+
+  // Compression growing (div v falling): alpha jumps to alpha_loc at once.
+  const double dt = 1e-3;
+  p.div_v = -13.0;  // (div v)-dot = -1e4
+  p.laplace_u = 0;
+  AnarchyPu::prepare_force(p, params, dt);
+  const double S = H * H * 1e4;
+  const double alpha_loc = 2.0 * S / (S + 0.25 * 25.0);
+  EXPECT_NEAR(p.alpha, alpha_loc, 1e-14);
+  EXPECT_GT(p.alpha, 1.0);
+  EXPECT_DOUBLE_EQ(p.div_v_prev, -13.0);
+
+  // Expanding afterwards (S = 0): exponential decay towards 0 on tau = H / (ell c).
+  const double alpha_before = p.alpha;
+  p.div_v = -5.0;
+  AnarchyPu::prepare_force(p, params, dt);
+  EXPECT_NEAR(p.alpha, alpha_before * std::exp(-0.25 * p.c * dt / H), 1e-14);
+
+  // Diffusion: signed source beta_D H lap(u)/sqrt(u), then decay at v_sig / H, clipped.
+  p.alpha_D = 0.2;
+  p.laplace_u = 50.0;
+  AnarchyPu::prepare_force(p, params, dt);
+  const double rate = 0.01 * H * 50.0 / std::sqrt(4.0) - 0.2 * 5.0 / H;
+  EXPECT_NEAR(p.alpha_D, 0.2 + rate * dt, 1e-14);
+  p.laplace_u = -1e6;  // a hot particle among cold ones: clipped at alpha_D,min
+  AnarchyPu::prepare_force(p, params, dt);
+  EXPECT_EQ(p.alpha_D, 0.0);
+  p.laplace_u = 1e12;  // clipped at alpha_D,max
+  AnarchyPu::prepare_force(p, params, dt);
+  EXPECT_EQ(p.alpha_D, 1.0);
+  // alpha_min is a floor.
+  const auto floored = params_from("SPH: {viscosity_alpha_min: 0.05}\n");
+  p.alpha = 0.05;
+  AnarchyPu::prepare_force(p, floored, 1.0);
+  EXPECT_DOUBLE_EQ(p.alpha, 0.05);
+}
+
+// The diffusion term moves energy from hot to cold, conserves it pairwise, and the pair force
+// conserves momentum.
+TEST(AnarchyPu, ForcePairDiffusionAndSymmetry) {
+  const auto params = params_from();
+  Part a, b;
+  a.m = 1.0, b.m = 0.7;
+  a.h = b.h = 0.2;
+  a.rho = 1.2, b.rho = 0.9;
+  a.u = 3.0, b.u = 1.0;
+  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
+  a.gradh_F = 0.01, b.gradh_F = -0.02;
+  pu::update_sound_speed(a);
+  pu::update_sound_speed(b);
+  a.v = {0.3, 0, 0}, b.v = {-0.2, 0.1, 0};
+  a.alpha = 1.2, b.alpha = 0.4;
+  a.balsara = 0.9, b.balsara = 0.6;
+  a.alpha_D = 0.3, b.alpha_D = 0.5;
+  a.v_sig_grad = 4.0, b.v_sig_grad = 3.0;
+  const Vec3 dx{0.1, 0.05, -0.02};
+  const double r = norm(dx);
+  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
+  AnarchyPu::force_reset(a);
+  AnarchyPu::force_reset(b);
+  AnarchyPu::force_pair(a, b, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
+  AnarchyPu::force_pair(b, a, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  const Vec3 momentum = a.m * a.a_hydro + b.m * b.a_hydro;
+  EXPECT_NEAR(norm(momentum), 0.0, 1e-12 * norm(a.a_hydro));
+  const double energy_rate = a.m * (a.du_dt + dot(a.v, a.a_hydro)) + b.m * (b.du_dt + dot(b.v, b.a_hydro));
+  EXPECT_NEAR(energy_rate, 0.0, 1e-12 * std::abs(a.m * a.du_dt));
+
+  // Diffusion alone (no pressure, no viscosity): hot a cools, cold b heats, by equal energy.
+  Part c = a, d = b;
+  c.alpha = d.alpha = 0;
+  c.P = d.P = 0;
+  AnarchyPu::force_reset(c);
+  AnarchyPu::force_reset(d);
+  AnarchyPu::force_pair(c, d, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
+  AnarchyPu::force_pair(d, c, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  EXPECT_LT(c.du_dt, 0.0);
+  EXPECT_GT(d.du_dt, 0.0);
+  EXPECT_NEAR(c.m * c.du_dt + d.m * d.du_dt, 0.0, 1e-14);
+  const double mu = std::min(dot(c.v - d.v, dx), 0.0) / r;
+  const double expected = d.m * 0.4 * std::max(c.c + d.c + mu, 0.0) * (c.u - d.u) * (Wa.dw_dr + Wb.dw_dr) /
+                          (c.rho + d.rho);
+  EXPECT_NEAR(c.du_dt, expected, 1e-12 * std::abs(expected));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Switch behaviour in runs.
+
+// A uniform box at rest: alpha_loc = 0, so alpha decays from its initial value exactly as
+// alpha_0 exp(-ell c t / H) (c and H constant), and alpha_D stays 0. Starting at alpha_min it
+// stays there. The hot box (u = 25, c = 5.3, tau = H/(ell c) = 0.23) shows the decay over ~1 tau.
+TEST(AnarchyPu, UniformBoxAtRestDecaysAndStaysAtAlphaMin) {
+  for (const double alpha0 : {1.5, 0.0}) {
+    const auto params = params_from("SPH: {viscosity_alpha: " + std::to_string(alpha0) + "}\n");
+    Sim sim(test::config_for("anarchy-rest", 0.2), params, test::lattice(8, 1.0, 25.0), {});
+    sim.initialise();
+    while (!sim.finished()) sim.step();
+    for (const auto& p : sim.particles()) {
+      const double tau = H_of(p) / (0.25 * p.c);
+      EXPECT_NEAR(p.alpha, alpha0 * std::exp(-sim.time() / tau), 1e-9) << "alpha0 = " << alpha0;
+      EXPECT_LT(p.alpha_D, 1e-12);
+      EXPECT_NEAR(p.balsara, 0.0, 1e-8);
+    }
+    if (alpha0 > 0) {
+      EXPECT_LT(max_of(sim, &Part::alpha), 0.5 * alpha0);  // decayed by more than half
+    } else {
+      EXPECT_LT(max_of(sim, &Part::alpha), 1e-12);
+    }
+  }
+}
+
+// A pure shear flow v_x = v0 sin(2 pi y): div v vanishes, curl v does not. The Balsara factor
+// switches the viscosity off (B ~ 1e-2) and alpha stays near alpha_min (lattice noise in div v
+// as rows slide past each other lifts it by < 1 % of alpha_max), so alpha B is ~1e-5, where the
+// fixed alpha = 0.8 of PU would give ~1e-2.
+TEST(AnarchyPu, ShearFlowKeepsViscosityOff) {
+  const auto params = params_from("SPH: {viscosity_alpha: 0.0}\n");
+  auto ic = test::lattice(12, 1.0, 1.0);
+  for (std::size_t i = 0; i < ic.x.size(); ++i) ic.v[i] = {0.5 * std::sin(2 * std::numbers::pi * ic.x[i].y), 0, 0};
+  Sim sim(test::config_for("anarchy-shear", 0.1), params, ic, {});
+  sim.initialise();
+  double max_alpha = 0, max_balsara = 0, max_effective = 0;
+  while (!sim.finished()) {
+    sim.step();
+    for (const auto& p : sim.particles()) {
+      max_alpha = std::max(max_alpha, p.alpha);
+      max_balsara = std::max(max_balsara, p.balsara);
+      max_effective = std::max(max_effective, p.alpha * p.balsara);
+    }
+  }
+  RecordProperty("max_alpha", std::to_string(max_alpha));
+  RecordProperty("max_balsara", std::to_string(max_balsara));
+  std::printf("shear: max alpha %.3e, max B %.3e, max alpha B %.3e\n", max_alpha, max_balsara, max_effective);
+  EXPECT_LT(max_alpha, 0.02);
+  EXPECT_LT(max_balsara, 0.02);
+  EXPECT_LT(max_effective, 1e-4);
+}
+
+// A small blast on individual steps with the limiter: alpha rises above 1 at the shock front, and
+// behind it, where div v no longer falls (S = 0), it decays by exactly exp(-ell c dt / H) per
+// step of the particle's own length dt, so shocked gas ends far below its peak.
+TEST(AnarchyPu, BlastFrontRaisesAlphaWhichDecaysBehind) {
+  const auto params = params_from();
+  auto config = test::config_for("anarchy-blast", 0.04);
+  Sim sim(config, params, blast_ic(12), {});
+  sim.initialise();
+  const double time_base = config.time_end / static_cast<double>(max_ticks);
+  const std::size_t n = sim.particles().size();
+  std::vector<double> alpha_prev(n), div_prev(n), peak_alpha(n, 0.0);
+  std::vector<IntegerTime> end_prev(n);
+  std::vector<TimeBin> bin_prev(n);
+  auto remember = [&] {
+    for (const auto* p : by_id(sim)) {
+      const std::size_t k = p->id - 1;
+      alpha_prev[k] = p->alpha;
+      div_prev[k] = p->div_v;
+      bin_prev[k] = p->time_bin;
+      end_prev[k] = end_of_step(*p);
+    }
+  };
+  remember();
+  double best_alpha = 0, best_radius = 0, best_radial_v = 0;
+  std::size_t decay_checks = 0;
+  double worst_decay_error = 0;
+  while (!sim.finished()) {
+    sim.step();
+    IntegerTime now = 0;
+    for (const auto& p : sim.particles()) now = std::max(now, p.ti_begin);
+    if (sim.finished()) now = max_ticks;
+    for (const auto* p : by_id(sim)) {
+      const std::size_t k = p->id - 1;
+      if (end_prev[k] != now) continue;  // not active in this step
+      peak_alpha[k] = std::max(peak_alpha[k], p->alpha);
+      const Vec3 r_vec = p->x - Vec3{0.5, 0.5, 0.5};
+      if (p->alpha > best_alpha) {
+        best_alpha = p->alpha;
+        best_radius = norm(r_vec);
+        best_radial_v = dot(p->v, r_vec) / norm(r_vec);
+      }
+      // div v rose over the step, so alpha_loc = 0 and alpha decays over the step now ending.
+      if (p->div_v >= div_prev[k] && alpha_prev[k] > 0.05) {
+        const double dt = static_cast<double>(bin_step(bin_prev[k])) * time_base;
+        const double expected = alpha_prev[k] * std::exp(-0.25 * p->c * dt / H_of(*p));
+        worst_decay_error = std::max(worst_decay_error, std::abs(p->alpha - expected) / expected);
+        ++decay_checks;
+      }
+    }
+    remember();
+  }
+  RecordProperty("max_alpha", std::to_string(best_alpha));
+  EXPECT_GT(best_alpha, 1.0);
+  EXPECT_LE(best_alpha, 2.0);
+  // The peak sits outside the hot centre (r ~ 0.07), in gas moving outwards.
+  EXPECT_GT(best_radius, 0.1);
+  EXPECT_GT(best_radial_v, 0.0);
+  EXPECT_GT(decay_checks, 100u);
+  EXPECT_LT(worst_decay_error, 1e-12);
+  // Gas behind the front (r < 0.75 r_front): alpha has fallen from its peak. (At this
+  // resolution tau = H/(ell c) ~ 0.5 exceeds t_end, so the fall is modest; the exact per-step
+  // factor is checked above and the long-time decay in the uniform box.)
+  std::size_t behind = 0, decayed = 0;
+  double worst_ratio = 0;
+  for (const auto* p : by_id(sim)) {
+    if (norm(p->x - Vec3{0.5, 0.5, 0.5}) > 0.75 * best_radius || peak_alpha[p->id - 1] < 0.5) continue;
+    ++behind;
+    const double ratio = p->alpha / peak_alpha[p->id - 1];
+    worst_ratio = std::max(worst_ratio, ratio);
+    if (ratio < 0.99) ++decayed;
+  }
+  std::printf("blast: max alpha %.3f at r = %.3f, %zu decay checks (worst %.2e), %zu of %zu behind decayed, worst %.3f\n",
+              best_alpha, best_radius, decay_checks, worst_decay_error, decayed, behind, worst_ratio);
+  EXPECT_GT(behind, 10u);
+  EXPECT_GT(decayed, 0.9 * behind);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Diffusion switch in runs.
+
+// Uniform u on a jittered lattice: lap(u) starts at 0 and u stays nearly uniform, so alpha_D ~ 0.
+TEST(AnarchyPu, DiffusionOffForUniformInternalEnergy) {
+  const auto params = params_from();
+  Sim sim(test::config_for("anarchy-uniform-u", 0.1), params, test::lattice(10, 1.0, 1.0, 0.02), {});
+  sim.initialise();
+  double max_alpha_D = 0;
+  while (!sim.finished()) {
+    sim.step();
+    max_alpha_D = std::max(max_alpha_D, max_of(sim, &Part::alpha_D));
+  }
+  RecordProperty("max_alpha_D", std::to_string(max_alpha_D));
+  std::printf("uniform u: max alpha_D %.3e\n", max_alpha_D);
+  EXPECT_LT(max_alpha_D, 1e-3);  // the contact test below reaches > 1e-2
+}
+
+// A contact discontinuity at equal pressure (u = 1 | u = 2, with m u equal so P-bar is flat):
+// alpha_D switches on at the cold side of both interfaces, stays 0 far from them, and heat
+// flows from hot to cold.
+TEST(AnarchyPu, DiffusionOnAcrossContactDiscontinuity) {
+  const auto params = params_from();
+  constexpr int n = 16;
+  auto ic = test::lattice(n, 1.0, 1.0);
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (ic.x[i].x > 0.5) ic.m[i] *= 0.5, ic.u[i] = 2.0;
+  auto config = test::config_for("anarchy-contact", 0.1);
+  config.global_timestep = true;
+  Sim sim(config, params, ic, {});
+  sim.initialise();
+  double e0;
+  Vec3 p0;
+  test::totals<AnarchyPu>(sim.particles(), e0, p0);
+  while (!sim.finished()) sim.step();
+  double near_cold_min = HUGE_VAL, far_max = 0, near_cold_u_min = HUGE_VAL, near_hot_max = 0;
+  for (const auto& p : sim.particles()) {
+    const double d = std::min({std::abs(p.x.x - 0.5), p.x.x, 1.0 - p.x.x});  // to the nearest interface
+    const bool cold = p.x.x < 0.5;
+    const bool first_layer = d < 0.5 / n + 1e-3;
+    if (cold && first_layer) {
+      near_cold_min = std::min(near_cold_min, p.alpha_D);
+      near_cold_u_min = std::min(near_cold_u_min, p.u);
+    }
+    if (!cold && first_layer) near_hot_max = std::max(near_hot_max, p.alpha_D);
+    if (d > H_of(p) + 0.5 / n) far_max = std::max(far_max, p.alpha_D);
+  }
+  RecordProperty("near_cold_alpha_D", std::to_string(near_cold_min));
+  RecordProperty("far_alpha_D", std::to_string(far_max));
+  std::printf("contact: near cold alpha_D %.3e, far %.3e, near hot %.3e, cold u %.6f\n", near_cold_min, far_max,
+              near_hot_max, near_cold_u_min);
+  EXPECT_GT(near_cold_min, 1e-3);
+  EXPECT_LT(far_max, 1e-2 * near_cold_min);
+  EXPECT_LT(near_hot_max, 1e-12);  // lap(u) < 0 there: clipped at alpha_D,min
+  EXPECT_GT(near_cold_u_min, 1.0 + 1e-4);  // heated by diffusion (PU keeps this contact exactly)
+  double e1;
+  Vec3 p1;
+  test::totals<AnarchyPu>(sim.particles(), e1, p1);
+  EXPECT_NEAR(e1, e0, 1e-4 * e0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Conservation on global steps with every switch active: a jittered box with random velocities
+// and two u states, plus a hot spot.
+
+TEST(AnarchyPu, ConservesEnergyAndMomentum) {
+  const auto params = params_from("SPH: {diffusion_alpha: 0.1}\n");
+  auto ic = test::lattice(10, 1.0, 1.0, 0.1, 7);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0.0, 0.3);
+  for (std::size_t i = 0; i < ic.x.size(); ++i) {
+    ic.v[i] = {gauss(rng), gauss(rng), gauss(rng)};
+    if (ic.x[i].x > 0.5) ic.u[i] = 2.0;
+    if (norm2(ic.x[i] - Vec3{0.25, 0.25, 0.25}) < 0.01) ic.u[i] = 10.0;
+  }
+  auto config = test::config_for("anarchy-conservation", 0.05);
+  config.global_timestep = true;
+  Sim sim(config, params, ic, {});
+  double e0, scale = 0;
+  Vec3 p0;
+  test::totals<AnarchyPu>(sim.particles(), e0, p0);
+  for (const auto& p : sim.particles()) scale += p.m * norm(p.v);
+  sim.initialise();
+  while (!sim.finished()) sim.step();
+  double e1;
+  Vec3 p1;
+  test::totals<AnarchyPu>(sim.particles(), e1, p1);
+  RecordProperty("relative_energy_error", std::to_string((e1 - e0) / e0));
+  std::printf("conservation: dE/E %.3e, |dP| %.3e of %.3e\n", (e1 - e0) / e0, norm(p1 - p0), scale);
+  EXPECT_LT(std::abs(e1 - e0), 1e-4 * e0);
+  EXPECT_LT(norm(p1 - p0), 1e-13 * scale);
+  EXPECT_GT(max_of(sim, &Part::alpha_D), 0.0);
+  EXPECT_GT(max_of(sim, &Part::alpha), 0.1);
+}

@@ -1,0 +1,415 @@
+// Tests of the GIZMO schemes (hydro/gizmo/; PHYSICS.md 2.5-2.7): gradients, slope limiters,
+// face geometry, and whole-engine runs for conservation and equilibrium.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <map>
+#include <random>
+#include <set>
+
+#include "hydro/gizmo/gizmo_mfm.hpp"
+#include "hydro/gizmo/gizmo_mfv.hpp"
+#include "hydro/gizmo/slope_limiters.hpp"
+#include "sim_helpers.hpp"
+
+using namespace arena;
+using namespace arena::gizmo;
+using Wendland = kernels::WendlandC2;
+
+namespace {
+
+// ---- a brute-force harness for the density and gradient loops (open box, fixed h) ------------
+struct Cloud {
+  std::vector<GizmoPart> parts;
+  double dx = 0;
+  int n = 0;
+  std::vector<bool> interior;  // support entirely inside the cloud
+};
+
+Cloud jittered_cloud(int n, double jitter, unsigned seed) {
+  Cloud c;
+  c.n = n;
+  c.dx = 1.0 / n;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const double h = 1.2348 * c.dx, H = Wendland::gamma * h;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        GizmoPart p;
+        p.x = {(i + 0.5) * c.dx, (j + 0.5) * c.dx, (k + 0.5) * c.dx};
+        for (int a = 0; a < 3; ++a) p.x[a] += jitter * c.dx * uniform(rng);
+        p.h = h;
+        p.m = c.dx * c.dx * c.dx;
+        c.parts.push_back(p);
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside = inside && p.x[a] > H + c.dx && p.x[a] < 1.0 - H - c.dx;
+        c.interior.push_back(inside);
+      }
+  return c;
+}
+
+template <class Fn>
+void for_each_gather_pair(Cloud& c, std::size_t i, Fn&& fn) {
+  GizmoPart& pi = c.parts[i];
+  const double h_inv = 1.0 / pi.h, H = Wendland::gamma * pi.h;
+  for (std::size_t j = 0; j < c.parts.size(); ++j) {
+    if (j == i) continue;
+    const Vec3 dx = pi.x - c.parts[j].x;
+    const double r = norm(dx);
+    if (r >= H) continue;
+    fn(c.parts[j], DensityPair{dx, r, kernels::evaluate<Wendland>(r, h_inv)});
+  }
+}
+
+void density_loop(Cloud& c) {
+  for (std::size_t i = 0; i < c.parts.size(); ++i) {
+    GizmoPart& p = c.parts[i];
+    GizmoMfm::density_reset(p);
+    GizmoMfm::density_self(p, kernels::self_value<Wendland>(1.0 / p.h), 0.0);
+    for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::density_pair(p, pj, pair); });
+    GizmoMfm::density_finish(p, {});
+    while (GizmoMfm::reduce_w_corr(p)) {
+    }
+  }
+}
+
+// Sets the primitives from a field phi_k(x) (k = 0 rho, 1-3 w, 4 P) and runs the gradient loop.
+template <class Field>
+void gradient_loop(Cloud& c, Field&& field) {
+  for (auto& p : c.parts) {
+    p.rho = field(p.x, 0);
+    p.w = {field(p.x, 1), field(p.x, 2), field(p.x, 3)};
+    p.P = field(p.x, 4);
+  }
+  for (std::size_t i = 0; i < c.parts.size(); ++i) {
+    GizmoPart& p = c.parts[i];
+    GizmoMfm::gradient_reset(p);
+    for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::gradient_pair(p, pj, pair); });
+    GizmoMfm::gradient_finish(p);
+  }
+}
+
+const std::array<Vec3, 5> kSlopes = {Vec3{0.3, -0.2, 0.7}, Vec3{1.0, 0.5, -0.25}, Vec3{-2.0, 0.1, 0.3},
+                                     Vec3{0.0, 0.0, 1.5}, Vec3{-0.4, 0.9, 0.2}};
+double linear_field(const Vec3& x, int k) { return 1.0 + 0.1 * k + dot(kSlopes[k], x); }
+
+// ---- whole-engine runs -------------------------------------------------------------------------
+template <class S>
+std::vector<GizmoPart> run(const InitialConditions& ic, const RunConfig& config, const Params& params = {}) {
+  Simulation<S, Wendland> sim(config, params, ic, {});
+  sim.initialise();
+  while (!sim.finished()) sim.step();
+  auto parts = sim.particles();
+  std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  return parts;
+}
+
+// Lattice with a seeded subsonic velocity field and a warm spot (as test_simulation's stirred box).
+InitialConditions stirred_box(int n, double hot_u = 3.0) {
+  auto ic = test::lattice(n, 1.0, 1.0, 0.05, 3);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> gauss(0.0, 0.2);
+  for (auto& v : ic.v) v = {gauss(rng), gauss(rng), gauss(rng)};
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.03) ic.u[i] = hot_u;
+  return ic;
+}
+
+struct ConservedTotals {
+  double mass = 0, energy = 0;
+  Vec3 momentum;
+  double momentum_scale = 0;
+};
+template <class S>
+ConservedTotals totals_of(const std::vector<GizmoPart>& parts) {
+  ConservedTotals t;
+  for (const auto& p : parts) {
+    t.mass += p.m;
+    t.momentum += p.momentum;
+    t.momentum_scale += norm(p.momentum);
+    t.energy += p.energy + 0.5 * (p.m > 0 ? norm2(p.momentum) / p.m : 0.0);
+  }
+  return t;
+}
+ConservedTotals totals_of_ic(const InitialConditions& ic) {
+  ConservedTotals t;
+  for (std::size_t i = 0; i < ic.x.size(); ++i) {
+    t.mass += ic.m[i];
+    t.momentum += ic.m[i] * ic.v[i];
+    t.momentum_scale += ic.m[i] * norm(ic.v[i]);
+    t.energy += ic.m[i] * (ic.u[i] + 0.5 * norm2(ic.v[i]));
+  }
+  return t;
+}
+
+}  // namespace
+
+// ---- gradients ----------------------------------------------------------------------------------
+TEST(GizmoGradients, ExactForLinearFieldsOnJitteredLattice) {
+  auto cloud = jittered_cloud(12, 0.2, 5);
+  density_loop(cloud);
+  gradient_loop(cloud, linear_field);
+  int checked = 0;
+  for (std::size_t i = 0; i < cloud.parts.size(); ++i) {
+    if (!cloud.interior[i]) continue;
+    const auto& p = cloud.parts[i];
+    ASSERT_TRUE(well_behaved(p)) << "condition " << p.condition;
+    ASSERT_LE(p.condition, max_condition_number);
+    for (int k = 0; k < n_primitives; ++k)
+      for (int a = 0; a < 3; ++a) ASSERT_NEAR(p.gradient[k][a], kSlopes[k][a], 1e-10) << "field " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(GizmoGradients, SphFallbackWhenIllBehaved) {
+  auto cloud = jittered_cloud(12, 0.2, 5);
+  density_loop(cloud);
+  for (auto& p : cloud.parts) p.w_corr = 0.45;  // as after 7 reductions
+  gradient_loop(cloud, linear_field);
+  for (std::size_t i = 0; i < cloud.parts.size(); ++i) {
+    if (!cloud.interior[i]) continue;
+    const auto& p = cloud.parts[i];
+    // The SPH estimate is only approximate: right direction and magnitude within a factor ~2.
+    for (int k = 0; k < n_primitives; ++k) {
+      EXPECT_GT(dot(p.gradient[k], kSlopes[k]), 0.5 * norm2(kSlopes[k]));
+      EXPECT_LT(norm(p.gradient[k]), 2.0 * norm(kSlopes[k]));
+    }
+  }
+}
+
+TEST(GizmoGeometry, SingularMatrixIsIllConditioned) {
+  Mat3 E, B;
+  E(0, 0) = 1;
+  E(1, 1) = 1;  // rank 2
+  EXPECT_TRUE(std::isinf(invert_with_condition(E, B)));
+  for (double x : B.a) EXPECT_EQ(x, 0.0);
+  GizmoPart p;
+  p.condition = std::numeric_limits<double>::infinity();
+  int reductions = 0;
+  while (reduce_w_corr(p)) ++reductions;
+  EXPECT_EQ(reductions, 7);  // 0.9^7 = 0.478 < 0.5: falls back to SPH gradients and areas
+  EXPECT_FALSE(well_behaved(p));
+  Mat3 I;
+  I(0, 0) = I(1, 1) = I(2, 2) = 2.0;
+  EXPECT_NEAR(invert_with_condition(I, B), 1.0, 1e-15);
+}
+
+// ---- cell limiter ---------------------------------------------------------------------------------
+namespace {
+double rough_field(const Vec3& x, int k) {
+  const double step = x.x > 0.5 ? 2.0 : 1.0;
+  return (k == 0 || k == 4) ? step + 0.3 * std::sin(40.0 * x.y + k) : std::sin(25.0 * x.z + 3.0 * k) * step;
+}
+
+// Reconstructed values phi_i + grad phi_i . (x_j - x_i) at each gather neighbour j.
+template <class Check>
+void for_each_reconstruction(Cloud& c, Check&& check) {
+  for (std::size_t i = 0; i < c.parts.size(); ++i) {
+    const GizmoPart& pi = c.parts[i];
+    for_each_gather_pair(c, i, [&](const GizmoPart&, const DensityPair& pair) {
+      for (int k = 0; k < n_primitives; ++k) check(pi, k, primitive(pi, k) - dot(pi.gradient[k], pair.dx));
+    });
+  }
+}
+}  // namespace
+
+TEST(GizmoCellLimiter, ReconstructionStaysWithinNeighbourExtrema) {
+  for (bool include_self : {false, true}) {
+    auto cloud = jittered_cloud(10, 0.2, 7);
+    density_loop(cloud);
+    gradient_loop(cloud, rough_field);
+    Params params;
+    params.limiter_include_self = include_self;
+    for (auto& p : cloud.parts) GizmoMfm::prepare_force(p, params, 0.0);
+    int checked = 0;
+    for_each_reconstruction(cloud, [&](const GizmoPart& p, int k, double value) {
+      const double phi = primitive(p, k);
+      const bool extremum = phi < p.phi_min[k] || phi > p.phi_max[k];
+      if (extremum && !include_self) return;  // alpha < 0 there, tested below
+      const double lo = std::min(p.phi_min[k], phi), hi = std::max(p.phi_max[k], phi);
+      const double tol = 1e-12 * (1 + std::abs(phi));
+      ASSERT_GE(value, lo - tol) << "field " << k << " include_self " << include_self;
+      ASSERT_LE(value, hi + tol) << "field " << k << " include_self " << include_self;
+      ++checked;
+    });
+    EXPECT_GT(checked, 10000);
+  }
+}
+
+TEST(GizmoCellLimiter, AlphaRules) {
+  Vec3 g{3, 0, 4};  // |g| = 5
+  EXPECT_DOUBLE_EQ(limit_cell_gradient(g, 1.0, 0.0, 10.0, 0.1), 1.0);  // g r = 0.5: within range
+  EXPECT_EQ(g.x, 3.0);
+  g = {3, 0, 4};
+  EXPECT_DOUBLE_EQ(limit_cell_gradient(g, 1.0, 0.0, 1.25, 0.1), 0.5);  // (phi_max - phi)/(g r)
+  EXPECT_DOUBLE_EQ(g.z, 2.0);
+  // Local maximum with phi excluded from the extrema: alpha < 0 flips the gradient (SWIFT).
+  g = {3, 0, 4};
+  const double alpha = limit_cell_gradient(g, 2.0, 0.0, 1.9, 1.0);
+  EXPECT_DOUBLE_EQ(alpha, -0.1 / 5.0);
+  EXPECT_LT(g.x, 0.0);
+  // Zero gradient is skipped.
+  g = {};
+  EXPECT_EQ(limit_cell_gradient(g, 2.0, 0.0, 1.0, 1.0), 1.0);
+}
+
+// ---- face limiter -----------------------------------------------------------------------------------
+TEST(GizmoFaceLimiter, SignRules) {
+  // phi_max = 0 gives phi+ = delta1 (0 counts as positive).
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(0.0, -1.0).plus, 0.5);
+  // phi_min = 0 with delta1 > 0 gives phi- = 0.
+  EXPECT_EQ(face_limiter_bounds(0.0, 1.0).minus, 0.0);
+  // Positive pair: phi_min - delta1 would change sign, so phi- = phi_min / (1 + delta1/|phi_min|).
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(1.0, 5.0).minus, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(1.0, 5.0).plus, 7.0);
+  // Negative pair: phi_max + delta1 would change sign, so phi+ = phi_max / (1 + delta1/|phi_max|).
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(-1.0, -5.0).plus, -1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(-1.0, -5.0).minus, -7.0);
+  // Mixed signs: both shifts keep their sign.
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(-1.0, 1.0).plus, 2.0);
+  EXPECT_DOUBLE_EQ(face_limiter_bounds(-1.0, 1.0).minus, -2.0);
+  // Exactly reaching zero keeps the shifted value (+0 has the sign of a positive number).
+  EXPECT_EQ(face_limiter_bounds(1.0, 3.0).minus, 0.0);
+}
+
+TEST(GizmoFaceLimiter, ClampsTheReconstruction) {
+  // phi_i < phi_j: phi_f = max(phi-, min(phi_bar + delta2, phi0)); phi_bar = 2, delta2 = 0.5.
+  EXPECT_DOUBLE_EQ(limit_face_value(1.0, 3.0, 10.0, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(limit_face_value(1.0, 3.0, 1.7, 0.5), 1.7);
+  EXPECT_DOUBLE_EQ(limit_face_value(1.0, 3.0, -10.0, 0.5), 0.0);  // phi- = 1 - 1 = 0
+  // phi_i > phi_j: phi_f = min(phi+, max(phi_bar - delta2, phi0)); phi_bar = 2, delta2 = 0.5.
+  EXPECT_DOUBLE_EQ(limit_face_value(3.0, 1.0, -10.0, 0.5), 1.5);
+  EXPECT_DOUBLE_EQ(limit_face_value(3.0, 1.0, 2.2, 0.5), 2.2);
+  EXPECT_DOUBLE_EQ(limit_face_value(3.0, 1.0, 10.0, 0.5), 4.0);  // phi+ = 3 + 1
+  // Equal values: the face value is phi_i whatever the gradient.
+  EXPECT_EQ(limit_face_value(2.0, 2.0, 7.0, 0.3), 2.0);
+  // A positive quantity stays positive.
+  EXPECT_GT(limit_face_value(1.0, 5.0, -3.0, 0.5), 0.0);
+}
+
+// ---- face area and the pair flux ---------------------------------------------------------------------
+TEST(GizmoFlux, PairFluxIsAntisymmetric) {
+  auto cloud = jittered_cloud(10, 0.2, 11);
+  density_loop(cloud);
+  gradient_loop(cloud, rough_field);
+  Params params;
+  for (auto& p : cloud.parts) {
+    p.v = p.w + Vec3{0.05, -0.02, 0.01};
+    p.m = p.rho * p.volume;
+    update_sound_speed(p);
+    GizmoMfv::prepare_force(p, params, 0.0);
+  }
+  // Pick an interior pair and compare the two one-sided updates.
+  const std::size_t i = (5 * 10 + 5) * 10 + 5, j = i + 1;
+  auto& a = cloud.parts[i];
+  auto& b = cloud.parts[j];
+  const Vec3 dx = a.x - b.x;
+  const double r = norm(dx);
+  const auto Wa = kernels::evaluate<Wendland>(r, 1.0 / a.h), Wb = kernels::evaluate<Wendland>(r, 1.0 / b.h);
+  GizmoPart a1 = a, b1 = b;
+  GizmoMfv::force_pair(a1, b, ForcePair{dx, r, 1.0 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
+  GizmoMfv::force_pair(b1, a, ForcePair{-dx, r, 1.0 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  const Vec3 A = face_area(a, b, ForcePair{dx, r, 1.0 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w});
+  EXPECT_LT(dot(A, dx), 0.0) << "the normal points from i to j";
+  EXPECT_NE(a1.dm_dt, 0.0);
+  EXPECT_NEAR(a1.dm_dt, -b1.dm_dt, 1e-14 * std::abs(a1.dm_dt));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a1.dp_dt[k], -b1.dp_dt[k], 1e-13 * norm(a1.dp_dt));
+  // Total energy rate: dE + u.dp - |u|^2 dm / 2 (u = w for MFV) is antisymmetric.
+  const double ea = a1.dE_dt + dot(a.w, a1.dp_dt) - 0.5 * norm2(a.w) * a1.dm_dt;
+  const double eb = b1.dE_dt + dot(b.w, b1.dp_dt) - 0.5 * norm2(b.w) * b1.dm_dt;
+  EXPECT_NEAR(ea, -eb, 1e-13 * std::abs(ea));
+}
+
+// ---- whole-engine runs -------------------------------------------------------------------------------
+template <class S>
+class GizmoRun : public ::testing::Test {};
+using GizmoSchemes = ::testing::Types<GizmoMfm, GizmoMfv>;
+TYPED_TEST_SUITE(GizmoRun, GizmoSchemes);
+
+TYPED_TEST(GizmoRun, UniformLatticeStaysAtRest) {
+  using S = TypeParam;
+  const auto parts = run<S>(test::lattice(8, 2.0, 0.75), test::config_for("gizmo_rest", 0.05));
+  for (const auto& p : parts) {
+    ASSERT_LT(norm(p.v), 1e-12) << "particle " << p.id;
+    ASSERT_NEAR(S::internal_energy(p), 0.75, 1e-12);
+    ASSERT_NEAR(p.m, 2.0 / 512, 1e-15);
+    ASSERT_NEAR(p.rho, parts[0].rho, 1e-12);  // V = 1/sum W is uniform (not exactly dx^3)
+    ASSERT_NEAR(p.P, parts[0].P, 1e-12);
+  }
+}
+
+TYPED_TEST(GizmoRun, GlobalStepConservesMassMomentumEnergy) {
+  using S = TypeParam;
+  const auto ic = stirred_box(10);
+  auto config = test::config_for("gizmo_conserve", 0.03);
+  config.global_timestep = true;
+  const ConservedTotals t0 = totals_of_ic(ic);
+  const auto parts = run<S>(ic, config);
+  const ConservedTotals t1 = totals_of<S>(parts);
+  EXPECT_NEAR(t1.mass, t0.mass, 1e-14 * t0.mass);
+  EXPECT_LT(norm(t1.momentum - t0.momentum), 1e-13 * t0.momentum_scale) << norm(t1.momentum - t0.momentum);
+  // Thermal energy is evolved: total energy is conserved up to the O(dt^2) kinetic-energy term
+  // sum |dp|^2 / 2m of each kick (the flux of total energy itself cancels to round-off, above).
+  EXPECT_LT(std::abs(t1.energy - t0.energy) / t0.energy, 2e-5) << t0.energy << " -> " << t1.energy;
+  std::cout << "[ info ] " << S::name << " global step: relative drift mass " << (t1.mass - t0.mass) / t0.mass
+            << " momentum " << norm(t1.momentum - t0.momentum) / t0.momentum_scale << " energy "
+            << (t1.energy - t0.energy) / t0.energy << "\n";
+}
+
+TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
+  using S = TypeParam;
+  const auto ic = stirred_box(10, 60.0);
+  Params params;
+  params.conservative_flux_exchange = true;
+  const ConservedTotals t0 = totals_of_ic(ic);
+  const auto parts = run<S>(ic, test::config_for("gizmo_exchange", 0.02), params);
+  std::map<int, int> bins;
+  for (const auto& p : parts) ++bins[p.time_bin];
+  const ConservedTotals t1 = totals_of<S>(parts);
+  EXPECT_NEAR(t1.mass, t0.mass, 1e-14 * t0.mass);
+  EXPECT_LT(norm(t1.momentum - t0.momentum), 1e-13 * t0.momentum_scale) << norm(t1.momentum - t0.momentum);
+  EXPECT_LT(std::abs(t1.energy - t0.energy) / t0.energy, 1e-3);
+  std::cout << "[ info ] " << S::name << " exchange, " << bins.size() << " bins: momentum drift "
+            << norm(t1.momentum - t0.momentum) / t0.momentum_scale << " energy " << (t1.energy - t0.energy) / t0.energy
+            << "\n";
+}
+
+TYPED_TEST(GizmoRun, ThreadCountDoesNotChangeResults) {
+  using S = TypeParam;
+  const auto ic = stirred_box(8);
+  omp_set_num_threads(1);
+  const auto one = run<S>(ic, test::config_for("gizmo_one_thread", 0.01));
+  omp_set_num_threads(2);
+  const auto two = run<S>(ic, test::config_for("gizmo_two_threads", 0.01));
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(one[i].x.x, two[i].x.x);
+    ASSERT_EQ(one[i].momentum.y, two[i].momentum.y);
+    ASSERT_EQ(one[i].energy, two[i].energy);
+  }
+}
+
+TEST(GizmoMfmRun, MassesNeverChange) {
+  const auto ic = stirred_box(10, 60.0);  // a hot spot: individual steps, shocks
+  const auto parts = run<GizmoMfm>(ic, test::config_for("gizmo_mfm_mass", 0.02));
+  std::set<int> bins;
+  for (const auto& p : parts) {
+    ASSERT_EQ(p.m, ic.m[p.id - 1]) << "particle " << p.id;
+    bins.insert(p.time_bin);
+  }
+  EXPECT_GT(bins.size(), 1u);
+}
+
+TEST(GizmoMfvRun, MassFlowsAndStaysPositive) {
+  const auto ic = stirred_box(10, 60.0);
+  const auto parts = run<GizmoMfv>(ic, test::config_for("gizmo_mfv_mass", 0.02));
+  double changed = 0;
+  for (const auto& p : parts) {
+    ASSERT_GT(p.m, 0.0);
+    changed = std::max(changed, std::abs(p.m - ic.m[p.id - 1]) / ic.m[p.id - 1]);
+  }
+  EXPECT_GT(changed, 1e-4);
+}

@@ -1,0 +1,112 @@
+// Neighbour finding must give exactly the neighbour sets of a brute-force search
+// (SWIFT tests/test27cells.c), in periodic and open boxes, gather and symmetric.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "neighbours/tree.hpp"
+
+using namespace arena;
+
+namespace {
+
+struct Cloud {
+  Box box;
+  std::vector<Vec3> x;
+  std::vector<double> H;
+};
+
+Cloud random_cloud(bool periodic, std::size_t n, unsigned seed) {
+  Cloud c;
+  c.box.periodic = periodic;
+  c.box.size = {1.0, 0.8, 1.2};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    // Clustered: half the particles in a dense blob, supports spread over a factor of 10.
+    Vec3 p = i % 2 ? Vec3{u(rng), u(rng), u(rng)} : Vec3{0.3 + 0.1 * u(rng), 0.2 + 0.1 * u(rng), 0.9 + 0.1 * u(rng)};
+    for (int a = 0; a < 3; ++a) p[a] *= (i % 2 ? c.box.size[a] : 1.0);
+    c.box.wrap(p);
+    if (!periodic && !c.box.inside(p)) p = {0.5, 0.4, 0.6};
+    c.x.push_back(p);
+    c.H.push_back(0.02 + 0.18 * u(rng) * u(rng));
+  }
+  const auto order = NeighbourTree::morton_order(c.x, c.box);
+  Cloud sorted = c;
+  for (std::size_t k = 0; k < n; ++k) {
+    sorted.x[k] = c.x[order[k]];
+    sorted.H[k] = c.H[order[k]];
+  }
+  return sorted;
+}
+
+std::set<std::uint32_t> from_tree(const Cloud& c, const NeighbourTree& tree, std::uint32_t i, WalkKind kind) {
+  std::vector<LeafHit> hits;
+  tree.walk(c.x[i], c.x[i], c.H[i], kind, hits);
+  std::set<std::uint32_t> found;
+  for (const auto& hit : hits)
+    for (auto j = hit.begin; j < hit.end; ++j) {
+      if (j == i) continue;
+      Vec3 dx = c.x[i] - (c.x[j] + hit.shift);
+      if (hit.needs_nearest_image) dx = c.box.nearest(dx);
+      const double reach = kind == WalkKind::gather ? c.H[i] : std::max(c.H[i], c.H[j]);
+      if (norm2(dx) < reach * reach) found.insert(j);
+    }
+  return found;
+}
+
+std::set<std::uint32_t> brute_force(const Cloud& c, std::uint32_t i, WalkKind kind) {
+  std::set<std::uint32_t> found;
+  for (std::uint32_t j = 0; j < c.x.size(); ++j) {
+    if (j == i) continue;
+    const double reach = kind == WalkKind::gather ? c.H[i] : std::max(c.H[i], c.H[j]);
+    if (norm2(c.box.nearest(c.x[i] - c.x[j])) < reach * reach) found.insert(j);
+  }
+  return found;
+}
+
+void check_against_brute_force(bool periodic, unsigned seed) {
+  const Cloud c = random_cloud(periodic, 3000, seed);
+  NeighbourTree tree;
+  tree.build(c.x, c.H, c.box);
+  std::size_t total = 0;
+  for (std::uint32_t i = 0; i < c.x.size(); i += 7) {
+    for (auto kind : {WalkKind::gather, WalkKind::symmetric}) {
+      const auto expected = brute_force(c, i, kind);
+      ASSERT_EQ(from_tree(c, tree, i, kind), expected) << "particle " << i << (periodic ? " periodic" : " open");
+      total += expected.size();
+    }
+  }
+  EXPECT_GT(total, 10000u);  // the test looked at real neighbourhoods
+}
+
+}  // namespace
+
+TEST(NeighbourTree, MatchesBruteForcePeriodic) { check_against_brute_force(true, 11); }
+TEST(NeighbourTree, MatchesBruteForceOpen) { check_against_brute_force(false, 12); }
+
+TEST(NeighbourTree, RefitKeepsSetsExactAfterMotion) {
+  Cloud c = random_cloud(true, 2000, 13);
+  NeighbourTree tree;
+  tree.build(c.x, c.H, c.box);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> kick(0, 0.03);
+  for (auto& p : c.x) {
+    p += Vec3{kick(rng), kick(rng), kick(rng)};
+    c.box.wrap(p);
+  }
+  for (auto& H : c.H) H *= 1.3;
+  tree.refit(c.x, c.H);
+  for (std::uint32_t i = 0; i < c.x.size(); i += 11)
+    for (auto kind : {WalkKind::gather, WalkKind::symmetric})
+      ASSERT_EQ(from_tree(c, tree, i, kind), brute_force(c, i, kind)) << "particle " << i;
+}
+
+TEST(NeighbourTree, MortonOrderIsAPermutation) {
+  const Cloud c = random_cloud(false, 1000, 3);
+  auto order = NeighbourTree::morton_order(c.x, c.box);
+  std::sort(order.begin(), order.end());
+  for (std::uint32_t k = 0; k < order.size(); ++k) ASSERT_EQ(order[k], k);
+}
