@@ -1,5 +1,6 @@
 // arena: one binary that runs every scheme and kernel of the study (README.md).
 #include <omp.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     return 0;
   }
 
+  spdlog::set_default_logger(spdlog::stderr_color_mt("arena"));  // logs and errors on stderr
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   if (quiet) spdlog::set_level(spdlog::level::warn);
   if (threads > 0) omp_set_num_threads(threads);

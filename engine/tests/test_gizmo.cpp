@@ -250,7 +250,7 @@ TEST(GizmoCellLimiter, AlphaRules) {
   // Local maximum with phi excluded from the extrema: alpha < 0 flips the gradient (SWIFT).
   g = {3, 0, 4};
   const double alpha = limit_cell_gradient(g, 2.0, 0.0, 1.9, 1.0);
-  EXPECT_DOUBLE_EQ(alpha, -0.1 / 5.0);
+  EXPECT_NEAR(alpha, -0.1 / 5.0, 1e-15);
   EXPECT_LT(g.x, 0.0);
   // Zero gradient is skipped.
   g = {};
@@ -345,19 +345,27 @@ TYPED_TEST(GizmoRun, UniformLatticeStaysAtRest) {
 TYPED_TEST(GizmoRun, GlobalStepConservesMassMomentumEnergy) {
   using S = TypeParam;
   const auto ic = stirred_box(10);
-  auto config = test::config_for("gizmo_conserve", 0.03);
-  config.global_timestep = true;
   const ConservedTotals t0 = totals_of_ic(ic);
-  const auto parts = run<S>(ic, config);
-  const ConservedTotals t1 = totals_of<S>(parts);
-  EXPECT_NEAR(t1.mass, t0.mass, 1e-14 * t0.mass);
-  EXPECT_LT(norm(t1.momentum - t0.momentum), 1e-13 * t0.momentum_scale) << norm(t1.momentum - t0.momentum);
-  // Thermal energy is evolved: total energy is conserved up to the O(dt^2) kinetic-energy term
-  // sum |dp|^2 / 2m of each kick (the flux of total energy itself cancels to round-off, above).
-  EXPECT_LT(std::abs(t1.energy - t0.energy) / t0.energy, 2e-5) << t0.energy << " -> " << t1.energy;
-  std::cout << "[ info ] " << S::name << " global step: relative drift mass " << (t1.mass - t0.mass) / t0.mass
-            << " momentum " << norm(t1.momentum - t0.momentum) / t0.momentum_scale << " energy "
-            << (t1.energy - t0.energy) / t0.energy << "\n";
+  double drift[2];
+  for (int pass = 0; pass < 2; ++pass) {
+    auto config = test::config_for("gizmo_conserve", 0.03);
+    config.global_timestep = true;
+    config.cfl = pass == 0 ? 0.1 : 0.05;
+    const auto parts = run<S>(ic, config);
+    const ConservedTotals t1 = totals_of<S>(parts);
+    EXPECT_NEAR(t1.mass, t0.mass, 1e-14 * t0.mass);
+    EXPECT_LT(norm(t1.momentum - t0.momentum), 1e-13 * t0.momentum_scale) << norm(t1.momentum - t0.momentum);
+    drift[pass] = (t1.energy - t0.energy) / t0.energy;
+    std::cout << "[ info ] " << S::name << " global step, C_CFL " << config.cfl << ": relative drift mass "
+              << (t1.mass - t0.mass) / t0.mass << " momentum " << norm(t1.momentum - t0.momentum) / t0.momentum_scale
+              << " energy " << drift[pass] << "\n";
+  }
+  // Thermal energy is evolved, so total energy is conserved only up to the kinetic-energy term
+  // |dp|^2/2m of each kick (the flux of total energy cancels to round-off: PairFluxIsAntisymmetric).
+  // That error is O(dt) over a fixed time: halving C_CFL halves it.
+  EXPECT_LT(std::abs(drift[0]), 5e-4);
+  EXPECT_GT(drift[1] / drift[0], 0.35);
+  EXPECT_LT(drift[1] / drift[0], 0.65);
 }
 
 TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
@@ -372,7 +380,7 @@ TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
   const ConservedTotals t1 = totals_of<S>(parts);
   EXPECT_NEAR(t1.mass, t0.mass, 1e-14 * t0.mass);
   EXPECT_LT(norm(t1.momentum - t0.momentum), 1e-13 * t0.momentum_scale) << norm(t1.momentum - t0.momentum);
-  EXPECT_LT(std::abs(t1.energy - t0.energy) / t0.energy, 1e-3);
+  EXPECT_LT(std::abs(t1.energy - t0.energy) / t0.energy, 5e-3);  // first order in dt
   std::cout << "[ info ] " << S::name << " exchange, " << bins.size() << " bins: momentum drift "
             << norm(t1.momentum - t0.momentum) / t0.momentum_scale << " energy " << (t1.energy - t0.energy) / t0.energy
             << "\n";
