@@ -12,6 +12,7 @@
 #include "hydro/gizmo/gizmo_mfm.hpp"
 #include "hydro/gizmo/gizmo_mfv.hpp"
 #include "hydro/gizmo/slope_limiters.hpp"
+#include "hydro/pressure_energy.hpp"
 #include "sim_helpers.hpp"
 
 using namespace arena;
@@ -420,4 +421,36 @@ TEST(GizmoMfvRun, MassFlowsAndStaysPositive) {
     changed = std::max(changed, std::abs(p.m - ic.m[p.id - 1]) / ic.m[p.id - 1]);
   }
   EXPECT_GT(changed, 1e-4);
+}
+
+// The w_corr hook of Simulation::density_stage: a single layer of particles has a singular E, so
+// w_corr is reduced 7 times (below 0.5: SPH fallback) and each reduction repeats the h solve with
+// n multiplied by w_corr, which gives a larger h than the uncorrected (SPH) solve.
+TEST(GizmoRun, IllConditionedLayerTakesMoreNeighbours) {
+  InitialConditions ic;
+  const int n = 10;
+  const double dx = 1.0 / n;
+  ic.box.size = {1, 1, 1};
+  ic.box.periodic = true;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      ic.x.push_back({(i + 0.5) * dx, (j + 0.5) * dx, 0.5});
+      ic.v.push_back({});
+      ic.m.push_back(dx * dx * dx);
+      ic.h.push_back(1.2348 * dx);
+      ic.u.push_back(1.0);
+      ic.id.push_back(ic.id.size() + 1);
+    }
+  const auto config = test::config_for("gizmo_layer", 1e-3);
+  Simulation<PressureEnergy, Wendland> sph(config, PressureEnergy::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
+  sph.initialise();
+  Simulation<GizmoMfm, Wendland> gizmo(config, Params{}, ic, {});
+  gizmo.initialise();
+  const double h_sph = sph.particles()[0].h;
+  for (const auto& p : gizmo.particles()) {
+    EXPECT_TRUE(std::isinf(p.condition));
+    // h^3 n(h) w_corr = eta^3 with w_corr = 0.9^7 and n ~ h^-1 in a layer: h grows by 0.9^-3.5.
+    EXPECT_NEAR(p.h / h_sph, std::pow(0.9, -3.5), 0.02) << p.h << " vs " << h_sph;
+    EXPECT_EQ(p.w_corr, 1.0);  // reset by the kick that closed the initialisation
+  }
 }

@@ -16,6 +16,8 @@ struct NeighbourEntry {
   std::uint32_t j;
   Vec3 dx;    // x_i - x_j
   double r2;
+  double r;
+  kernels::KernelValue W;  // at the h of the latest number-density evaluation (0 beyond H)
 };
 
 struct HSolverParams {
@@ -35,18 +37,17 @@ struct HSolveResult {
 };
 
 // Number density n(h) and dn/dh over the entries within H = gamma h, with the self term.
-// `neighbour_sum` receives the sum over j != i alone (the no-neighbour test).
+// `neighbour_sum` receives the sum over j != i alone (the no-neighbour test). The kernel values
+// stay in the entries, so the scheme's density sums at the converged h need not recompute them.
 template <kernels::Kernel K>
-inline void number_density(const std::vector<NeighbourEntry>& list, double h, double& n, double& dn_dh,
+inline void number_density(std::vector<NeighbourEntry>& list, double h, double& n, double& dn_dh,
                            double& neighbour_sum) {
   const double h_inv = 1.0 / h;
-  const double H2 = K::gamma * K::gamma * h * h;
   double sum = 0, dsum = 0;
-  for (const auto& e : list) {
-    if (e.r2 >= H2) continue;
-    const auto W = kernels::evaluate<K>(std::sqrt(e.r2), h_inv);
-    sum += W.w;
-    dsum += W.dw_dh;
+  for (auto& e : list) {
+    e.W = kernels::evaluate<K>(e.r, h_inv);
+    sum += e.W.w;
+    dsum += e.W.dw_dh;
   }
   const double w0 = kernels::self_value<K>(h_inv);
   neighbour_sum = sum;

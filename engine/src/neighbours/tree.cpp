@@ -180,7 +180,7 @@ void NeighbourTree::walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind
     }
     if (dist2 >= reach * reach) continue;
     if (node.first_child < 0) {
-      out.push_back({node.begin, node.end, shift, overlap >= 1.0});
+      out.push_back({node.begin, node.end, shift, overlap >= 1.0, node.lo + shift, node.hi + shift, node.H_max});
     } else {
       for (std::int32_t c = node.num_children - 1; c >= 0; --c) stack[top++] = node.first_child + c;
     }

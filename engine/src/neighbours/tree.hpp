@@ -4,6 +4,7 @@
 // walk per leaf finds every pair within H_i (gather) or within max(H_i, H_j) (symmetric), in open
 // and periodic boxes, for any spread of smoothing lengths. Bounding boxes are refitted every step;
 // the Morton order is rebuilt only when particles have moved far enough to degrade it.
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -26,6 +27,20 @@ struct LeafHit {
   std::uint32_t begin, end;
   Vec3 shift;
   bool needs_nearest_image;  // the leaf is too large for one shift: wrap every pair
+  Vec3 lo, hi;               // the leaf's bounding box, shifted next to the query
+  double H_max;              // largest support in the leaf
+
+  // Squared distance from a point to the (shifted) leaf box: lets each particle of a query skip
+  // leaves that the query box reached but the particle's own sphere does not.
+  double distance2(const Vec3& x) const {
+    if (needs_nearest_image) return 0;
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = std::max({lo[a] - x[a], x[a] - hi[a], 0.0});
+      d2 += d * d;
+    }
+    return d2;
+  }
 };
 
 enum class WalkKind { gather, symmetric };

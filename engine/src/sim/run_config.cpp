@@ -35,6 +35,8 @@ RunConfig read_run_config(ParameterFile& file) {
   c.output_delta_time = file.get_double("Snapshots.delta_time", 0.0);
   c.statistics_delta_time = file.get_double("Statistics.delta_time", 0.0);
   c.damping_time = file.get_double("Relaxation.damping_time", 0.0);
+  c.quench_damping_time = file.get_double("Relaxation.quench_damping_time", 0.0);
+  c.quench_start_time = file.get_double("Relaxation.quench_start_time", c.time_end);
 
   c.gravity = file.get_bool("Gravity.enabled", false);
   c.gravity_G = file.get_double("Gravity.G", c.gravity_G);
@@ -58,6 +60,7 @@ RunConfig read_run_config(ParameterFile& file) {
   check(c.smoothing_length_scaling > 0, "InitialConditions.smoothing_length_scaling", "must be positive");
   check(c.output_delta_time >= 0, "Snapshots.delta_time", "must not be negative");
   check(c.damping_time >= 0, "Relaxation.damping_time", "must not be negative");
+  check(c.quench_damping_time >= 0, "Relaxation.quench_damping_time", "must not be negative");
   check(!c.gravity || c.gravity_softening > 0, "Gravity.softening", "must be positive");
   check(!c.gravity || (c.gravity_theta > 0 && c.gravity_theta < 1.5), "Gravity.opening_angle", "must be in (0, 1.5)");
   for (double t : c.output_list)

@@ -36,6 +36,8 @@ struct RunConfig {
   double statistics_delta_time = 0;  // 0: first and last step only
 
   double damping_time = 0;  // Relaxation: v *= exp(-dt / damping_time) each kick (glass making)
+  double quench_damping_time = 0;  // Relaxation: damping time from quench_start_time on (0: none)
+  double quench_start_time = 0;
 
   bool gravity = false;
   double gravity_G = 1.0;

@@ -144,6 +144,9 @@ class Simulation {
     std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
     rebuild_distance2_ = std::pow(0.25 * h[h.size() / 2], 2);
     tree_.build(positions_, supports_, box_);
+    leaf_of_.resize(parts_.size());
+    for (const auto leaf : tree_.leaves())
+      for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i) leaf_of_[i] = leaf;
     needs_rebuild_ = false;
     ++summary_.tree_rebuilds;
     phase("tree") += omp_get_wtime() - start;
@@ -211,11 +214,12 @@ class Simulation {
     const Vec3 xi = parts_[i].x;
     const double radius2 = radius * radius;
     for (const auto& hit : hits) {
+      if (hit.distance2(xi) >= radius2) continue;
       for (auto j = hit.begin; j < hit.end; ++j) {
         if (j == i) continue;
         const Vec3 dx = separation(xi, parts_[j], hit);
         const double r2 = norm2(dx);
-        if (r2 < radius2) list.push_back({j, dx, r2});
+        if (r2 < radius2) list.push_back({j, dx, r2, std::sqrt(r2), {}});
       }
     }
   }
@@ -272,17 +276,16 @@ class Simulation {
     phase("density") += omp_get_wtime() - start;
   }
 
+  // The scheme's density sums at the solved h, from the kernel values the solve left in `list`.
   std::uint64_t accumulate_density(Part& p, const std::vector<NeighbourEntry>& list, const DensityContext& ctx) {
     const double h_inv = 1.0 / p.h;
-    const double H2 = K::gamma * K::gamma * p.h * p.h;
     S::density_reset(p);
     const double w0 = kernels::self_value<K>(h_inv);
     S::density_self(p, w0, -3.0 * w0 * h_inv);
     std::uint64_t pairs = 0;
     for (const auto& e : list) {
-      if (e.r2 >= H2) continue;
-      const double r = std::sqrt(e.r2);
-      S::density_pair(p, parts_[e.j], DensityPair{e.dx, r, kernels::evaluate<K>(r, h_inv)});
+      if (e.W.w == 0.0) continue;
+      S::density_pair(p, parts_[e.j], DensityPair{e.dx, e.r, e.W});
       ++pairs;
     }
     S::density_finish(p, ctx);
@@ -334,6 +337,8 @@ class Simulation {
     const double Hi2 = Hi * Hi;
     std::uint64_t pairs = 0;
     for (const auto& hit : hits) {
+      const double reach = std::max(Hi, hit.H_max);
+      if (hit.distance2(pi.x) >= reach * reach) continue;
       for (auto j = hit.begin; j < hit.end; ++j) {
         if (j == i) continue;
         const Part& pj = parts_[j];
@@ -446,7 +451,7 @@ class Simulation {
 
   double candidate_timestep(const Part& p) const {
     double dt = S::timestep(p, params_, config_.cfl, K::gamma);
-    if (p.dh_dt != 0) dt = std::min(dt, std::abs(std::log(config_.max_volume_change) / 3.0 * p.h / p.dh_dt));
+    if (p.dh_dt != 0) dt = std::min(dt, std::abs(log_volume_change_ / 3.0 * p.h / p.dh_dt));
     if (gravity_) dt = std::min(dt, gravity_->timestep(p));
     return std::min(dt, config_.dt_max);
   }
@@ -462,28 +467,46 @@ class Simulation {
   }
 
   // Limiter (b): neighbours more than two bins above a particle starting a step are woken.
+  // Only particles whose force partners sat that high can need it; they are walked per leaf.
   void wake_up_neighbours(const std::vector<std::uint32_t>& active) {
     std::vector<std::uint32_t> candidates;
     for (const auto i : active)
       if (parts_[i].max_ngb_bin + 1 > parts_[i].time_bin + 2) candidates.push_back(i);
     if (candidates.empty()) return;
+    // Candidates come in tree order (active is built leaf by leaf): group runs of one leaf.
+    std::vector<std::size_t> group_begin;
+    for (std::size_t k = 0; k < candidates.size(); ++k)
+      if (k == 0 || leaf_of_[candidates[k]] != leaf_of_[candidates[k - 1]]) group_begin.push_back(k);
+    group_begin.push_back(candidates.size());
 #pragma omp parallel
     {
       std::vector<LeafHit> hits;
-#pragma omp for schedule(dynamic, 16)
-      for (std::size_t k = 0; k < candidates.size(); ++k) {
-        const Part& pi = parts_[candidates[k]];
-        const double H = K::gamma * pi.h;
-        tree_.walk(pi.x, pi.x, H, WalkKind::gather, hits);
-        for (const auto& hit : hits)
-          for (auto j = hit.begin; j < hit.end; ++j) {
-            Part& pj = parts_[j];
-            if (pj.time_bin <= pi.time_bin + 2 || norm2(separation(pi.x, pj, hit)) >= H * H) continue;
-            std::atomic_ref<int> wake(pj.wake_bin);
-            int current = wake.load();
-            while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t g = 0; g < group_begin.size() - 1; ++g) {
+        constexpr double inf = std::numeric_limits<double>::infinity();
+        Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
+        double H_max = 0;
+        for (std::size_t k = group_begin[g]; k < group_begin[g + 1]; ++k) {
+          const Part& p = parts_[candidates[k]];
+          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p.x[a]), hi[a] = std::max(hi[a], p.x[a]);
+          H_max = std::max(H_max, K::gamma * p.h);
+        }
+        tree_.walk(lo, hi, H_max, WalkKind::gather, hits);
+        for (std::size_t k = group_begin[g]; k < group_begin[g + 1]; ++k) {
+          const Part& pi = parts_[candidates[k]];
+          const double H = K::gamma * pi.h;
+          for (const auto& hit : hits) {
+            if (hit.distance2(pi.x) >= H * H) continue;
+            for (auto j = hit.begin; j < hit.end; ++j) {
+              Part& pj = parts_[j];
+              if (pj.time_bin <= pi.time_bin + 2 || norm2(separation(pi.x, pj, hit)) >= H * H) continue;
+              std::atomic_ref<int> wake(pj.wake_bin);
+              int current = wake.load();
+              while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
+              }
             }
           }
+        }
       }
     }
     const double tb = timeline_.time_base();
@@ -511,7 +534,12 @@ class Simulation {
   void kick(Part& p, double dt) {
     if (dt == 0) return;
     S::kick(p, dt);
-    if (config_.damping_time > 0 && dt > 0) p.v_full *= std::exp(-dt / config_.damping_time);
+    if (dt > 0 && config_.damping_time > 0) {
+      // Damped relaxation (glass making): a long damping time erases the lattice, a short final
+      // quench removes the residual motion.
+      const bool quench = config_.quench_damping_time > 0 && time() >= config_.quench_start_time;
+      p.v_full *= std::exp(-dt / (quench ? config_.quench_damping_time : config_.damping_time));
+    }
   }
 
   void drift_all(IntegerTime ti) {
@@ -649,6 +677,8 @@ class Simulation {
     }
     totals.step = summary_.steps;
     totals.time = t;
+    totals.dt = t - previous_step_time_;
+    previous_step_time_ = t;
     totals.active = active_count_;
     statistics_.write(totals);
     if (!have_initial_totals_) {
@@ -682,6 +712,7 @@ class Simulation {
   double& phase(const char* name) { return summary_.phases[name]; }
 
   RunConfig config_;
+  double log_volume_change_ = std::log(config_.max_volume_change);
   typename S::Params params_;
   std::map<std::string, std::string> parameters_;
   Box box_;
@@ -690,6 +721,7 @@ class Simulation {
   NeighbourTree tree_;
   std::vector<Vec3> positions_, x_at_build_;
   std::vector<double> supports_;
+  std::vector<std::int32_t> leaf_of_;
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   std::vector<std::int32_t> active_leaves_;
@@ -700,6 +732,7 @@ class Simulation {
   int snapshot_count_ = 0;
   double snapshot_time_ = 0;
   double next_statistics_time_ = 0;
+  double previous_step_time_ = 0;
   StatisticsFile statistics_;
   Totals initial_totals_;
   bool have_initial_totals_ = false;

@@ -1,0 +1,1 @@
+"""Publication plots (matplotlib, Agg backend): profiles, glass energy, convergence."""
