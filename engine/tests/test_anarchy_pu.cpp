@@ -260,7 +260,7 @@ TEST(AnarchyPu, BlastFrontRaisesAlphaWhichDecaysBehind) {
     }
   };
   remember();
-  double best_alpha = 0, best_radius = 0, best_radial_v = 0;
+  double best_alpha = 0, best_radius = 0;
   std::size_t decay_checks = 0;
   double worst_decay_error = 0;
   while (!sim.finished()) {
@@ -272,11 +272,9 @@ TEST(AnarchyPu, BlastFrontRaisesAlphaWhichDecaysBehind) {
       const std::size_t k = p->id - 1;
       if (end_prev[k] != now) continue;  // not active in this step
       peak_alpha[k] = std::max(peak_alpha[k], p->alpha);
-      const Vec3 r_vec = p->x - Vec3{0.5, 0.5, 0.5};
       if (p->alpha > best_alpha) {
         best_alpha = p->alpha;
-        best_radius = norm(r_vec);
-        best_radial_v = dot(p->v, r_vec) / norm(r_vec);
+        best_radius = norm(p->x - Vec3{0.5, 0.5, 0.5});
       }
       // div v rose over the step, so alpha_loc = 0 and alpha decays over the step now ending.
       if (p->div_v >= div_prev[k] && alpha_prev[k] > 0.05) {
@@ -288,28 +286,43 @@ TEST(AnarchyPu, BlastFrontRaisesAlphaWhichDecaysBehind) {
     }
     remember();
   }
-  RecordProperty("max_alpha", std::to_string(best_alpha));
-  EXPECT_GT(best_alpha, 1.0);
+  // The shock front: the pressure maximum. alpha there exceeds 1 (and never alpha_max).
+  const Vec3 centre{0.5, 0.5, 0.5};
+  const Part* peak_P = &sim.particles()[0];
+  for (const auto& p : sim.particles())
+    if (p.P > peak_P->P) peak_P = &p;
+  const double r_front = norm(peak_P->x - centre);
+  double front_alpha = 0, front_radial_v = 0;
+  for (const auto& p : sim.particles()) {
+    const double r = norm(p.x - centre);
+    if (std::abs(r - r_front) < 0.05 && p.alpha > front_alpha) {
+      front_alpha = p.alpha;
+      front_radial_v = dot(p.v, p.x - centre) / r;
+    }
+  }
+  RecordProperty("front_alpha", std::to_string(front_alpha));
+  EXPECT_GT(r_front, 0.2);
+  EXPECT_GT(front_alpha, 1.0);
+  EXPECT_GT(front_radial_v, 0.0);
   EXPECT_LE(best_alpha, 2.0);
-  // The peak sits outside the hot centre (r ~ 0.07), in gas moving outwards.
-  EXPECT_GT(best_radius, 0.1);
-  EXPECT_GT(best_radial_v, 0.0);
   EXPECT_GT(decay_checks, 100u);
   EXPECT_LT(worst_decay_error, 1e-12);
-  // Gas behind the front (r < 0.75 r_front): alpha has fallen from its peak. (At this
+  // Gas behind the front (inside the pressure peak): alpha has fallen from its peak. (At this
   // resolution tau = H/(ell c) ~ 0.5 exceeds t_end, so the fall is modest; the exact per-step
   // factor is checked above and the long-time decay in the uniform box.)
   std::size_t behind = 0, decayed = 0;
   double worst_ratio = 0;
   for (const auto* p : by_id(sim)) {
-    if (norm(p->x - Vec3{0.5, 0.5, 0.5}) > 0.75 * best_radius || peak_alpha[p->id - 1] < 0.5) continue;
+    if (norm(p->x - centre) > r_front || peak_alpha[p->id - 1] < 0.5) continue;
     ++behind;
     const double ratio = p->alpha / peak_alpha[p->id - 1];
     worst_ratio = std::max(worst_ratio, ratio);
     if (ratio < 0.99) ++decayed;
   }
-  std::printf("blast: max alpha %.3f at r = %.3f, %zu decay checks (worst %.2e), %zu of %zu behind decayed, worst %.3f\n",
-              best_alpha, best_radius, decay_checks, worst_decay_error, decayed, behind, worst_ratio);
+  std::printf("blast: front r = %.3f alpha %.3f (max %.3f at r = %.3f), %zu decay checks (worst %.2e), "
+              "%zu of %zu behind decayed, worst ratio %.3f\n",
+              r_front, front_alpha, best_alpha, best_radius, decay_checks, worst_decay_error, decayed, behind,
+              worst_ratio);
   EXPECT_GT(behind, 10u);
   EXPECT_GT(decayed, 0.9 * behind);
 }

@@ -42,7 +42,7 @@ struct RunConfig {
   bool gravity = false;
   double gravity_G = 1.0;
   double gravity_softening = 0.001;
-  double gravity_theta = 0.5;
+  double gravity_theta = 0.4;
   double gravity_eta = 0.025;
 
   double max_energy_drift = 0;  // Health: relative drift of total energy that fails the run (0: off)
