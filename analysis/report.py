@@ -396,10 +396,17 @@ def build_report(
     body.append(f"<p>Study <b>{html.escape(study)}</b>: {len(records)} runs, {n_failed} failed. "
                 f"Threads per run: {html.escape(prov['threads'])}; CPU: {html.escape(prov['cpu'])}. "
                 f"Generated {html.escape(prov['date'])}.</p>")
+    failed_runs = [r for r in records if r.get("status") != "ok"]
+    if failed_runs:
+        body.append('<p id="failed-runs"><b>Failed runs</b> (shown as FAILED in the tables; the figures '
+                    'use the runs that succeeded):</p><ul>' + "".join(
+                        f"<li>{html.escape(r['label'])}: {html.escape(str(r.get('reason') or 'no reason given'))}</li>"
+                        for r in failed_runs) + "</ul>")
     pdf_pages: list[tuple[str, Any]] = [("text", [title, f"study {study}: {len(records)} runs, "
                                                    f"{n_failed} failed", f"threads per run: {prov['threads']}",
                                                    f"CPU: {prov['cpu']}", f"date: {prov['date']}",
-                                                   f"git commit: {prov['git_commit']}"])]
+                                                   f"git commit: {prov['git_commit']}", "", "failed runs:"]
+                                                  + [f"  {r['label']}: {r.get('reason')}" for r in failed_runs])]
     all_summaries: dict[str, list[str]] = {}
     body.append("<ul>" + "".join(f'<li><a href="#test-{t}">{t}</a></li>' for t in tests)
                 + '<li><a href="#scans">scans</a></li><li><a href="#glasses">glasses</a></li>'

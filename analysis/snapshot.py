@@ -114,7 +114,7 @@ def load_snapshot(path: str | os.PathLike[str]) -> Snapshot:
 
     Missing ``Pressures`` are computed as (gamma - 1) rho u (gamma = 5/3); missing
     ``Densities`` or ``Pressures`` in an IC file become NaN.  Scheme and kernel come
-    from ``/HydroScheme`` attributes ``Scheme`` and ``Kernel function`` (None if absent).
+    from ``/HydroScheme`` attributes ``Scheme name`` (this engine; else SWIFT's ``Scheme``) and ``Kernel function`` (None if absent).
     """
     with h5py.File(path, "r") as f:
         header = {k: _decode(v) for k, v in f["/Header"].attrs.items()} if "Header" in f else {}
@@ -153,7 +153,7 @@ def load_snapshot(path: str | os.PathLike[str]) -> Snapshot:
         internal_energies=u,
         smoothing_lengths=nan if h is None else h.astype(float),
         particle_ids=np.arange(1, n + 1, dtype=np.uint64) if ids is None else ids,
-        scheme=_as_str(hydro.get("Scheme")),
+        scheme=_as_str(hydro.get("Scheme name", hydro.get("Scheme"))),
         kernel=_as_str(hydro.get("Kernel function")),
         hydro_scheme=hydro,
         header=header,

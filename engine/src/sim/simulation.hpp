@@ -228,8 +228,8 @@ class Simulation {
   void density_stage() {
     const auto start = omp_get_wtime();
     std::atomic<std::uint64_t> failed_id{0};
-    std::uint64_t pairs = 0;
-#pragma omp parallel reduction(+ : pairs)
+    std::uint64_t pairs = 0, iterations = 0;
+#pragma omp parallel reduction(+ : pairs, iterations)
     {
       std::vector<LeafHit> hits, own_hits;
       std::vector<NeighbourEntry> list;
@@ -253,6 +253,7 @@ class Simulation {
           };
           const auto result = solve_smoothing_length<K>(p.h, list, config_.h_solver, ensure_radius);
           if (!result.converged) failed_id = p.id;
+          iterations += result.iterations;
           p.h = result.h;
           pairs += accumulate_density(p, list, {result.n, result.dn_dh, result.at_h_max});
           // GIZMO (PHYSICS.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
@@ -273,6 +274,7 @@ class Simulation {
                            std::to_string(config_.h_solver.max_iterations) + " iterations at t = " +
                            std::to_string(time()));
     summary_.density_pairs += pairs;
+    summary_.h_iterations += iterations;
     phase("density") += omp_get_wtime() - start;
   }
 
@@ -381,7 +383,8 @@ class Simulation {
             const double h_inv = 1.0 / pi.h;
             const double H2 = K::gamma * K::gamma * pi.h * pi.h;
             S::gradient_reset(pi);
-            for (const auto& hit : hits)
+            for (const auto& hit : hits) {
+              if (hit.distance2(pi.x) >= H2) continue;
               for (auto j = hit.begin; j < hit.end; ++j) {
                 if (j == i) continue;
                 const Vec3 dx = separation(pi.x, parts_[j], hit);
@@ -390,6 +393,7 @@ class Simulation {
                 const double r = std::sqrt(r2);
                 S::gradient_pair(pi, parts_[j], DensityPair{dx, r, kernels::evaluate<K>(r, h_inv)});
               }
+            }
             S::gradient_finish(pi);
           }
         }
