@@ -162,6 +162,10 @@ void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx,
 TreeGravity::TreeGravity(GravityParams params) : params_(params), kernel_(params.plummer_softening) {
   if (!(params_.theta >= 0.0 && params_.theta < 1.0))
     throw std::invalid_argument("TreeGravity: theta must be in [0, 1)");
+  if (!(params_.theta_max >= 0.0 && params_.theta_max < 1.0))
+    throw std::invalid_argument("TreeGravity: theta_max must be in [0, 1)");
+  if (!(params_.alpha >= 0.0) || !std::isfinite(params_.alpha))
+    throw std::invalid_argument("TreeGravity: alpha must be finite and >= 0");
   if (params_.plummer_softening < 0.0)
     throw std::invalid_argument("TreeGravity: plummer_softening must be >= 0");
   if (params_.leaf_size < 1 || params_.group_size < 1 || params_.min_multipole_count < 1)
@@ -398,13 +402,19 @@ void TreeGravity::compute_moments() {
   }
 }
 
-void TreeGravity::walk_group(std::uint32_t group_node, const std::uint32_t* tgt, std::size_t nt,
-                             std::span<Vec3> acc, std::span<double> pot, GravityCounters& cnt,
-                             Scratch& s) const {
+void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt,
+                             std::size_t nt, std::span<Vec3> acc, std::span<double> pot,
+                             GravityCounters& cnt, Scratch& s) const {
   const Node& g = nodes_[group_node];
-  const double theta2 = params_.theta * params_.theta;
   const double H2 = kernel_.H * kernel_.H;
   const auto min_mp = static_cast<std::uint32_t>(params_.min_multipole_count);
+  // Relative criterion if every particle of the group has a previous acceleration (a_min > 0):
+  //   G M b_max^2 / r^4 <= alpha a_min  and  b_max < theta_max r;
+  // otherwise the geometric criterion b_max < theta r. r = dist(com, group box).
+  const bool relative = a_min > 0;
+  const double theta2 = relative ? params_.theta_max * params_.theta_max
+                                 : params_.theta * params_.theta;
+  const double tol = relative ? params_.alpha * a_min / params_.G : 0.0;  // alpha a_min / G
 
   // Walk: build the interaction lists of this group.
   s.clear();
@@ -413,9 +423,15 @@ void TreeGravity::walk_group(std::uint32_t group_node, const std::uint32_t* tgt,
   while (i < nn) {
     const Node& nd = nodes_[i];
     bool accept = false;
-    if (nd.end - nd.begin >= min_mp &&
-        point_box_dist2(nd.cx, nd.cy, nd.cz, g.lo, g.hi) * theta2 > nd.bmax2)
-      accept = box_box_dist2(nd.lo, nd.hi, g.lo, g.hi) >= H2;  // softening guard
+    if (nd.end - nd.begin >= min_mp) {
+      const double r2 = point_box_dist2(nd.cx, nd.cy, nd.cz, g.lo, g.hi);
+#ifndef OPEN_POW3
+      if (r2 * theta2 > nd.bmax2 && (!relative || nd.m * nd.bmax2 <= tol * r2 * r2))
+#else
+      if (r2 * theta2 > nd.bmax2 && (!relative || nd.m * nd.bmax2 * std::sqrt(nd.bmax2) <= tol * r2 * r2 * std::sqrt(r2)))
+#endif
+        accept = box_box_dist2(nd.lo, nd.hi, g.lo, g.hi) >= H2;  // softening guard
+    }
     if (accept) {
       s.cx.push_back(nd.cx);
       s.cy.push_back(nd.cy);
@@ -468,9 +484,13 @@ void TreeGravity::walk_group(std::uint32_t group_node, const std::uint32_t* tgt,
 }
 
 void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> acc,
-                          std::span<double> pot) const {
+                          std::span<double> pot,
+                          std::span<const double> previous_acceleration) const {
   if (acc.size() < n_ || pot.size() < n_)
     throw std::invalid_argument("TreeGravity::compute: acc/pot smaller than the particle count");
+  if (!previous_acceleration.empty() && previous_acceleration.size() < n_)
+    throw std::invalid_argument(
+        "TreeGravity::compute: previous_acceleration smaller than the particle count");
   counters_ = GravityCounters{};
   for (std::size_t i : targets)
     if (i >= n_) throw std::out_of_range("TreeGravity::compute: target index out of range");
@@ -500,6 +520,26 @@ void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> 
     active_groups_.push_back(static_cast<std::uint32_t>(g));
   }
 
+  // Per active group: the smallest previous acceleration over all of its particles (not only the
+  // active ones, so that the opening decisions do not depend on the active set); 0 if any is
+  // missing (<= 0 or not finite), which selects the geometric criterion for that group.
+  group_amin_.assign(active_groups_.size(), 0.0);
+  if (!previous_acceleration.empty() && params_.alpha > 0) {
+    for (std::size_t a = 0; a < active_groups_.size(); ++a) {
+      const Node& gn = nodes_[groups_[active_groups_[a]]];
+      double amin = std::numeric_limits<double>::infinity();
+      for (std::uint32_t j = gn.begin; j < gn.end; ++j) {
+        const double v = previous_acceleration[perm_[j]];
+        if (!(v > 0) || !std::isfinite(v)) {
+          amin = 0;
+          break;
+        }
+        amin = std::min(amin, v);
+      }
+      group_amin_[a] = amin;
+    }
+  }
+
   std::size_t pp = 0, pm = 0, nt_total = 0;
   const std::int64_t na = static_cast<std::int64_t>(active_groups_.size());
 #pragma omp parallel reduction(+ : pp, pm, nt_total)
@@ -510,7 +550,8 @@ void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> 
     for (std::int64_t a = 0; a < na; ++a) {
       const std::uint32_t g = active_groups_[static_cast<std::size_t>(a)];
       const std::size_t nt = group_fill_[g];
-      walk_group(groups_[g], target_list_.data() + group_start_[g], nt, acc, pot, local, scratch);
+      walk_group(groups_[g], group_amin_[static_cast<std::size_t>(a)],
+                 target_list_.data() + group_start_[g], nt, acc, pot, local, scratch);
       nt_total += nt;
     }
     pp += local.particle_particle;
@@ -522,10 +563,11 @@ void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> 
   counters_.groups_walked = active_groups_.size();
 }
 
-void TreeGravity::compute_all(std::span<Vec3> acc, std::span<double> pot) const {
+void TreeGravity::compute_all(std::span<Vec3> acc, std::span<double> pot,
+                              std::span<const double> previous_acceleration) const {
   std::vector<std::size_t> all(n_);
   for (std::size_t i = 0; i < n_; ++i) all[i] = i;
-  compute(all, acc, pot);
+  compute(all, acc, pot, previous_acceleration);
 }
 
 std::size_t direct_summation(std::span<const Vec3> pos, std::span<const double> mass,

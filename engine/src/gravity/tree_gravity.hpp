@@ -35,10 +35,17 @@
 
 namespace arena::gravity {
 
+/// Default tolerance alpha of the relative opening criterion (GravityParams::alpha).
+inline constexpr double kDefaultRelativeOpeningTolerance = 0.002;
+/// Default geometric safety net of the relative criterion (GravityParams::theta_max).
+inline constexpr double kDefaultMaxOpeningAngle = 0.7;
+
 struct GravityParams {
   double G = 1.0;
   double plummer_softening = 0.001;  // Plummer-equivalent eps; support H_g = 3 eps
-  double theta = 0.4;                // opening angle; RMS rel. force error ~3e-4 on Evrard 32^3
+  double theta = 0.4;                // geometric opening angle (used without previous accelerations)
+  double alpha = kDefaultRelativeOpeningTolerance;  // relative criterion tolerance; 0 = off
+  double theta_max = kDefaultMaxOpeningAngle;       // geometric bound of the relative criterion
   int leaf_size = 8;                 // max particles per leaf
   int group_size = 64;               // max particles per target group (one walk per group)
   int min_multipole_count = 3;       // nodes with fewer particles are always summed directly
@@ -72,11 +79,12 @@ class TreeGravity {
   /// Accelerations and (specific) potentials of the listed targets (indices into the arrays given
   /// to build/refit). Writes acc[i] and pot[i] for those i only; acc and pot must have size N.
   /// Not safe to call concurrently on the same object (it updates the counters).
-  void compute(std::span<const std::size_t> targets, std::span<Vec3> acc,
-               std::span<double> pot) const;
+  void compute(std::span<const std::size_t> targets, std::span<Vec3> acc, std::span<double> pot,
+               std::span<const double> previous_acceleration = {}) const;
 
   /// compute() for every particle.
-  void compute_all(std::span<Vec3> acc, std::span<double> pot) const;
+  void compute_all(std::span<Vec3> acc, std::span<double> pot,
+                   std::span<const double> previous_acceleration = {}) const;
 
   /// Total interactions (particle-particle + particle-multipole) of the last compute().
   std::size_t interactions() const {
@@ -106,7 +114,7 @@ class TreeGravity {
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int level, bool in_group);
   void load_sorted(std::span<const Vec3> pos, std::span<const double> mass);
   void compute_moments();
-  void walk_group(std::uint32_t group_node, const std::uint32_t* tgt, std::size_t nt,
+  void walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt, std::size_t nt,
                   std::span<Vec3> acc, std::span<double> pot, GravityCounters& cnt,
                   Scratch& scratch) const;
 
@@ -124,6 +132,7 @@ class TreeGravity {
   double radius_sum_ = 0, build_radius_sum_ = 0;
   mutable GravityCounters counters_;
   mutable std::vector<std::uint32_t> group_fill_, group_start_, target_list_, active_groups_;
+  mutable std::vector<double> group_amin_;  // per active group: min previous |a| (0 = none)
 };
 
 /// Reference O(N * targets) direct summation with the same softened kernel (self-term excluded).

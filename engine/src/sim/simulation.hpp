@@ -52,6 +52,11 @@ class Simulation {
       S::init_from_ic(p, ic.u[i]);
     }
     if (config_.gravity) gravity_.emplace(config_);
+    // In a periodic box a support must stay below half the period (one nearest image per pair).
+    if (box_.periodic) {
+      const double half = 0.5 * std::min({box_.size.x, box_.size.y, box_.size.z});
+      config_.h_solver.h_max = std::min(config_.h_solver.h_max, 0.99 * half / (search_margin * K::gamma));
+    }
     summary_.scheme = std::string(S::name);
     summary_.kernel = std::string(K::name);
     summary_.git_commit = ARENA_GIT_COMMIT;
@@ -229,10 +234,15 @@ class Simulation {
     const auto start = omp_get_wtime();
     std::atomic<std::uint64_t> failed_id{0};
     std::uint64_t pairs = 0, iterations = 0;
+    if constexpr (S::has_gradient_loop) {
+      gradient_neighbours_.resize(omp_get_max_threads());
+      neighbour_span_.resize(parts_.size());
+    }
 #pragma omp parallel reduction(+ : pairs, iterations)
     {
       std::vector<LeafHit> hits, own_hits;
       std::vector<NeighbourEntry> list;
+      if constexpr (S::has_gradient_loop) gradient_neighbours_[omp_get_thread_num()].clear();
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
         const TreeNode& node = tree_.nodes()[active_leaves_[l]];
@@ -263,9 +273,11 @@ class Simulation {
               const auto again = solve_smoothing_length<K>(p.h, list, config_.h_solver, ensure_radius,
                                                            S::smoothing_length_correction(p));
               if (!again.converged) failed_id = p.id;
+              iterations += again.iterations;
               p.h = again.h;
               pairs += accumulate_density(p, list, {again.n, again.dn_dh, again.at_h_max});
             }
+          if constexpr (S::has_gradient_loop) keep_neighbours(i, list);
         }
       }
     }
@@ -276,6 +288,18 @@ class Simulation {
     summary_.density_pairs += pairs;
     summary_.h_iterations += iterations;
     phase("density") += omp_get_wtime() - start;
+  }
+
+  // The gradient loop runs on the same neighbours (nothing moves and h is fixed in between), so
+  // the density loop keeps their indices instead of walking the tree again.
+  void keep_neighbours(std::uint32_t i, const std::vector<NeighbourEntry>& list) {
+    const int thread = omp_get_thread_num();
+    auto& buffer = gradient_neighbours_[thread];
+    const auto offset = static_cast<std::uint32_t>(buffer.size());
+    for (const auto& e : list)
+      if (e.W.w > 0.0) buffer.push_back(e.j);
+    neighbour_span_[i] = {static_cast<std::uint32_t>(thread), offset,
+                          static_cast<std::uint32_t>(buffer.size()) - offset};
   }
 
   // The scheme's density sums at the solved h, from the kernel values the solve left in `list`.
@@ -367,35 +391,23 @@ class Simulation {
   void gradient_stage() {
     if constexpr (S::has_gradient_loop) {
       const auto start = omp_get_wtime();
-#pragma omp parallel
-      {
-        std::vector<LeafHit> hits;
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-          const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-          Vec3 lo, hi;
-          double H_max;
-          active_bounds(node, lo, hi, H_max);
-          tree_.walk(lo, hi, H_max, WalkKind::gather, hits);
-          for (auto i = node.begin; i < node.end; ++i) {
-            Part& pi = parts_[i];
-            if (!is_active(pi)) continue;
-            const double h_inv = 1.0 / pi.h;
-            const double H2 = K::gamma * K::gamma * pi.h * pi.h;
-            S::gradient_reset(pi);
-            for (const auto& hit : hits) {
-              if (hit.distance2(pi.x) >= H2) continue;
-              for (auto j = hit.begin; j < hit.end; ++j) {
-                if (j == i) continue;
-                const Vec3 dx = separation(pi.x, parts_[j], hit);
-                const double r2 = norm2(dx);
-                if (r2 >= H2) continue;
-                const double r = std::sqrt(r2);
-                S::gradient_pair(pi, parts_[j], DensityPair{dx, r, kernels::evaluate<K>(r, h_inv)});
-              }
-            }
-            S::gradient_finish(pi);
+#pragma omp parallel for schedule(dynamic, 1)
+      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        for (auto i = node.begin; i < node.end; ++i) {
+          Part& pi = parts_[i];
+          if (!is_active(pi)) continue;
+          const double h_inv = 1.0 / pi.h;
+          S::gradient_reset(pi);
+          const auto span = neighbour_span_[i];
+          const auto* neighbours = gradient_neighbours_[span.thread].data() + span.offset;
+          for (std::uint32_t k = 0; k < span.count; ++k) {
+            const Part& pj = parts_[neighbours[k]];
+            const Vec3 dx = box_.nearest(pi.x - pj.x);
+            const double r = std::sqrt(norm2(dx));
+            S::gradient_pair(pi, pj, DensityPair{dx, r, kernels::evaluate<K>(r, h_inv)});
           }
+          S::gradient_finish(pi);
         }
       }
       phase("gradient") += omp_get_wtime() - start;
@@ -542,7 +554,11 @@ class Simulation {
       // Damped relaxation (glass making): a long damping time erases the lattice, a short final
       // quench removes the residual motion.
       const bool quench = config_.quench_damping_time > 0 && time() >= config_.quench_start_time;
-      p.v_full *= std::exp(-dt / (quench ? config_.quench_damping_time : config_.damping_time));
+      const double factor = std::exp(-dt / (quench ? config_.quench_damping_time : config_.damping_time));
+      if constexpr (requires { S::damp(p, factor); })
+        S::damp(p, factor);  // schemes that evolve momentum damp it
+      else
+        p.v_full *= factor;
     }
   }
 
@@ -726,6 +742,11 @@ class Simulation {
   std::vector<Vec3> positions_, x_at_build_;
   std::vector<double> supports_;
   std::vector<std::int32_t> leaf_of_;
+  struct NeighbourSpan {
+    std::uint32_t thread = 0, offset = 0, count = 0;
+  };
+  std::vector<std::vector<std::uint32_t>> gradient_neighbours_;  // per thread, from the density loop
+  std::vector<NeighbourSpan> neighbour_span_;                     // per particle
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   std::vector<std::int32_t> active_leaves_;

@@ -118,6 +118,11 @@ struct GizmoScheme {
     }
   }
   static void reset_predicted(Part& p) { p.v = p.v_full; }
+  // Damped relaxation (glass making) acts on the evolved momentum, which sets v_full at each kick.
+  static void damp(Part& p, double factor) {
+    p.momentum *= factor;
+    p.v_full *= factor;
+  }
 
   static void drift(Part& p, double dt) {
     const double factor = exp_factor(p.dh_dt * dt / p.h);
