@@ -1,11 +1,11 @@
 #pragma once
 // Helpers for tests that run small simulations in-process: lattice ICs and a default config.
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
-
-#include <unistd.h>
 
 #include "io/hdf5_io.hpp"
 #include "sim/run_config.hpp"
@@ -15,8 +15,8 @@ namespace arena::test {
 
 // n^3 particles at cell centres of a periodic box of side `side`, mass from rho, uniform u,
 // optional seeded jitter of `jitter` x spacing per axis; h = eta x spacing.
-inline InitialConditions lattice(int n, double rho = 1.0, double u = 1.0, double jitter = 0.0,
-                                 unsigned seed = 1, double side = 1.0) {
+inline InitialConditions lattice(int n, double rho = 1.0, double u = 1.0, double jitter = 0.0, unsigned seed = 1,
+                                 double side = 1.0) {
   InitialConditions ic;
   ic.box.size = {side, side, side};
   ic.box.periodic = true;
@@ -70,4 +70,4 @@ void totals(const std::vector<Part>& parts, double& energy, Vec3& momentum) {
   }
 }
 
-}  // namespace arena::testing
+}  // namespace arena::test

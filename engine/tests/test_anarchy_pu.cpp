@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -179,8 +179,8 @@ TEST(AnarchyPu, ForcePairDiffusionAndSymmetry) {
   EXPECT_GT(d.du_dt, 0.0);
   EXPECT_NEAR(c.m * c.du_dt + d.m * d.du_dt, 0.0, 1e-14);
   const double mu = std::min(dot(c.v - d.v, dx), 0.0) / r;
-  const double expected = d.m * 0.4 * std::max(c.c + d.c + mu, 0.0) * (c.u - d.u) * (Wa.dw_dr + Wb.dw_dr) /
-                          (c.rho + d.rho);
+  const double expected =
+      d.m * 0.4 * std::max(c.c + d.c + mu, 0.0) * (c.u - d.u) * (Wa.dw_dr + Wb.dw_dr) / (c.rho + d.rho);
   EXPECT_NEAR(c.du_dt, expected, 1e-12 * std::abs(expected));
 }
 
@@ -319,10 +319,10 @@ TEST(AnarchyPu, BlastFrontRaisesAlphaWhichDecaysBehind) {
     worst_ratio = std::max(worst_ratio, ratio);
     if (ratio < 0.99) ++decayed;
   }
-  std::printf("blast: front r = %.3f alpha %.3f (max %.3f at r = %.3f), %zu decay checks (worst %.2e), "
-              "%zu of %zu behind decayed, worst ratio %.3f\n",
-              r_front, front_alpha, best_alpha, best_radius, decay_checks, worst_decay_error, decayed, behind,
-              worst_ratio);
+  std::printf(
+      "blast: front r = %.3f alpha %.3f (max %.3f at r = %.3f), %zu decay checks (worst %.2e), "
+      "%zu of %zu behind decayed, worst ratio %.3f\n",
+      r_front, front_alpha, best_alpha, best_radius, decay_checks, worst_decay_error, decayed, behind, worst_ratio);
   EXPECT_GT(behind, 10u);
   EXPECT_GT(decayed, 0.9 * behind);
 }
@@ -380,7 +380,7 @@ TEST(AnarchyPu, DiffusionOnAcrossContactDiscontinuity) {
               near_hot_max, near_cold_u_min);
   EXPECT_GT(near_cold_min, 1e-3);
   EXPECT_LT(far_max, 1e-2 * near_cold_min);
-  EXPECT_LT(near_hot_max, 1e-12);  // lap(u) < 0 there: clipped at alpha_D,min
+  EXPECT_LT(near_hot_max, 1e-12);          // lap(u) < 0 there: clipped at alpha_D,min
   EXPECT_GT(near_cold_u_min, 1.0 + 1e-4);  // heated by diffusion (PU keeps this contact exactly)
   double e1;
   Vec3 p1;

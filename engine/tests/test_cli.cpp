@@ -145,9 +145,7 @@ TEST(Cli, MissingIcFile) {
 
 TEST(Cli, MissingDataset) {
   auto c = make_case("nomass");
-  write_ic(c.ic, [](SnapshotData& d) {
-    std::erase_if(d.fields, [](const auto& f) { return f.name == "Masses"; });
-  });
+  write_ic(c.ic, [](SnapshotData& d) { std::erase_if(d.fields, [](const auto& f) { return f.name == "Masses"; }); });
   expect_input_error(c, "Masses", c.ic);
 }
 
@@ -185,7 +183,8 @@ TEST(Cli, PeriodicBoxWrapsStrayParticle) {
 TEST(Cli, TimeStepBelowDtMinExitsTwo) {
   auto c = make_case("dtmin");
   write_ic(c.ic);
-  const auto outcome = run_arena("run " + c.params + " --set TimeIntegration.dt_min=0.0005 --set SPH.CFL_condition=1e-5");
+  const auto outcome =
+      run_arena("run " + c.params + " --set TimeIntegration.dt_min=0.0005 --set SPH.CFL_condition=1e-5");
   EXPECT_EQ(outcome.exit_code, 2) << outcome.stderr_text;
   EXPECT_NE(outcome.stderr_text.find("dt_min"), std::string::npos) << outcome.stderr_text;
   std::ifstream summary(c.output + "/run_summary.json");

@@ -70,7 +70,8 @@ void density_loop(Cloud& c) {
     GizmoPart& p = c.parts[i];
     GizmoMfm::density_reset(p);
     GizmoMfm::density_self(p, kernels::self_value<Wendland>(1.0 / p.h), 0.0);
-    for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::density_pair(p, pj, pair); });
+    for_each_gather_pair(c, i,
+                         [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::density_pair(p, pj, pair); });
     GizmoMfm::density_finish(p, {});
     while (GizmoMfm::reduce_w_corr(p)) {
     }
@@ -88,7 +89,8 @@ void gradient_loop(Cloud& c, Field&& field) {
   for (std::size_t i = 0; i < c.parts.size(); ++i) {
     GizmoPart& p = c.parts[i];
     GizmoMfm::gradient_reset(p);
-    for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::gradient_pair(p, pj, pair); });
+    for_each_gather_pair(c, i,
+                         [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::gradient_pair(p, pj, pair); });
     GizmoMfm::gradient_finish(p);
   }
 }
@@ -242,7 +244,7 @@ TEST(GizmoCellLimiter, ReconstructionStaysWithinNeighbourExtrema) {
 }
 
 TEST(GizmoCellLimiter, AlphaRules) {
-  Vec3 g{3, 0, 4};  // |g| = 5
+  Vec3 g{3, 0, 4};                                                     // |g| = 5
   EXPECT_DOUBLE_EQ(limit_cell_gradient(g, 1.0, 0.0, 10.0, 0.1), 1.0);  // g r = 0.5: within range
   EXPECT_EQ(g.x, 3.0);
   g = {3, 0, 4};
@@ -441,7 +443,9 @@ TEST(GizmoRun, IllConditionedLayerTakesMoreNeighbours) {
       ic.u.push_back(1.0);
       ic.id.push_back(ic.id.size() + 1);
     }
-  Simulation<PressureEnergy, Wendland> sph(test::config_for("gizmo_layer_sph", 1e-3), PressureEnergy::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
+  Simulation<PressureEnergy, Wendland> sph(
+      test::config_for("gizmo_layer_sph", 1e-3),
+      PressureEnergy::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
   sph.initialise();
   Simulation<GizmoMfm, Wendland> gizmo(test::config_for("gizmo_layer", 1e-3), Params{}, ic, {});
   gizmo.initialise();

@@ -106,6 +106,24 @@ Forces tree_forces(const Particles& p, const GravityParams& par,
   return f;
 }
 
+// Tree forces with the relative opening criterion, given each particle's previous |a|.
+Forces tree_forces_relative(const Particles& p, const GravityParams& par,
+                            const std::vector<std::size_t>& targets,
+                            const std::vector<double>& a_old, std::size_t* interactions = nullptr) {
+  TreeGravity tree(par);
+  tree.build(p.pos, p.mass);
+  Forces f{std::vector<Vec3>(p.pos.size()), std::vector<double>(p.pos.size())};
+  tree.compute(targets, f.acc, f.pot, a_old);
+  if (interactions) *interactions = tree.interactions();
+  return f;
+}
+
+std::vector<double> magnitudes(const std::vector<Vec3>& a) {
+  std::vector<double> m(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) m[i] = arena::norm(a[i]);
+  return m;
+}
+
 Forces direct_forces(const Particles& p, const GravityParams& par,
                      const std::vector<std::size_t>& targets) {
   Forces f{std::vector<Vec3>(p.pos.size()), std::vector<double>(p.pos.size())};
@@ -394,6 +412,149 @@ TEST(TreeGravity, RefitAfterMotionStaysAccurate) {
   b.compute(t, fb.acc, fb.pot);
   EXPECT_EQ(std::memcmp(fa.acc.data(), fb.acc.data(), fa.acc.size() * sizeof(Vec3)), 0);
   EXPECT_THROW(tree.refit(std::vector<Vec3>(3), std::vector<double>(3)), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Relative opening criterion (previous accelerations)
+
+// At the default settings: RMS relative error < 1e-3 with a_old from an exact direct-summation
+// pass and from a first (geometric) tree pass, which is what the engine does.
+void check_relative_accuracy(const Particles& p, const std::vector<std::size_t>& t,
+                             const Forces& ref_all, const Forces& ref) {
+  const GravityParams par;
+  const auto all = all_indices(p.pos.size());
+  const Forces first = tree_forces(p, par, all);  // geometric: no previous accelerations
+  std::size_t n_geo = 0, n_rel = 0;
+  {
+    TreeGravity tree(par);
+    tree.build(p.pos, p.mass);
+    Forces f{std::vector<Vec3>(p.pos.size()), std::vector<double>(p.pos.size())};
+    tree.compute(all, f.acc, f.pot);
+    n_geo = tree.interactions();
+  }
+  const Forces from_tree = tree_forces_relative(p, par, all, magnitudes(first.acc), &n_rel);
+  const Forces from_exact = tree_forces_relative(p, par, all, magnitudes(ref_all.acc));
+  const double e_tree = rms_relative_error(from_tree, ref, t);
+  const double e_exact = rms_relative_error(from_exact, ref, t);
+  EXPECT_LT(e_tree, 1e-3);
+  EXPECT_LT(e_exact, 1e-3);
+  EXPECT_LT(n_rel, n_geo);  // and cheaper than the geometric default
+  RecordProperty("rms_relative_error_tree_aold", std::to_string(e_tree));
+  RecordProperty("rms_relative_error_exact_aold", std::to_string(e_exact));
+  RecordProperty("interactions_relative_over_geometric",
+                 std::to_string(double(n_rel) / double(n_geo)));
+}
+
+TEST(TreeGravityRelative, UniformCubeAccuracy) {
+  const Particles p = uniform_cube(4000, 11);
+  const auto t = all_indices(p.pos.size());
+  const Forces ref = direct_forces(p, GravityParams{}, t);
+  check_relative_accuracy(p, t, ref, ref);
+}
+
+TEST(TreeGravityRelative, PlummerAccuracy) {
+  const Particles p = plummer(4000, 5);
+  const auto t = all_indices(p.pos.size());
+  const Forces ref = direct_forces(p, GravityParams{}, t);
+  check_relative_accuracy(p, t, ref, ref);
+}
+
+TEST(TreeGravityRelative, EvrardSphere32Cubed) {
+  const Particles p = evrard(32768, 2019);
+  const auto all = all_indices(p.pos.size());
+  const auto t = random_subset(p.pos.size(), 500, 77);
+  const Forces ref_all = direct_forces(p, GravityParams{}, all);  // exact a_old for every particle
+  check_relative_accuracy(p, t, ref_all, ref_all);
+}
+
+TEST(TreeGravityRelative, ErrorFallsAsAlphaTightens) {
+  const Particles p = plummer(4000, 5);
+  const auto t = all_indices(p.pos.size());
+  GravityParams par;
+  const Forces ref = direct_forces(p, par, t);
+  const auto a_old = magnitudes(ref.acc);
+  par.theta_max = 0.9;
+  double prev = 1e300;
+  std::size_t prev_n = ~std::size_t{0};
+  for (double alpha : {0.03, 0.01, 0.003, 0.001, 0.0003, 0.0001}) {
+    par.alpha = alpha;
+    std::size_t n = 0;
+    const double e = rms_relative_error(tree_forces_relative(p, par, t, a_old, &n), ref, t);
+    EXPECT_LT(e, 0.8 * prev) << "alpha=" << alpha;
+    EXPECT_GT(n, prev_n == ~std::size_t{0} ? 0 : prev_n) << "alpha=" << alpha;
+    prev = e;
+    prev_n = n;
+  }
+  EXPECT_LT(prev, 1e-4);
+}
+
+TEST(TreeGravityRelative, FallsBackToGeometricWithoutPreviousAcceleration) {
+  const Particles p = plummer(3000, 31);
+  const auto t = all_indices(p.pos.size());
+  const Forces geo = tree_forces(p, GravityParams{}, t);
+  // All zero (the engine's first step) and empty: exactly the geometric result.
+  const Forces zero = tree_forces_relative(p, GravityParams{}, t, std::vector<double>(t.size(), 0));
+  EXPECT_EQ(std::memcmp(geo.acc.data(), zero.acc.data(), geo.acc.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(geo.pot.data(), zero.pot.data(), geo.pot.size() * sizeof(double)), 0);
+  // alpha = 0 disables the relative criterion.
+  GravityParams off;
+  off.alpha = 0;
+  const Forces f_off = tree_forces_relative(p, off, t, magnitudes(geo.acc));
+  EXPECT_EQ(std::memcmp(geo.acc.data(), f_off.acc.data(), geo.acc.size() * sizeof(Vec3)), 0);
+  // One particle without a previous value: its group falls back, the rest stays relative and
+  // accurate.
+  auto a_old = magnitudes(geo.acc);
+  a_old[17] = 0;
+  const Forces ref = direct_forces(p, GravityParams{}, t);
+  EXPECT_LT(rms_relative_error(tree_forces_relative(p, GravityParams{}, t, a_old), ref, t), 1e-3);
+  TreeGravity tree{GravityParams{}};
+  tree.build(p.pos, p.mass);
+  std::vector<Vec3> acc(t.size());
+  std::vector<double> pot(t.size());
+  EXPECT_THROW(tree.compute(t, acc, pot, std::vector<double>(5, 1.0)), std::invalid_argument);
+}
+
+TEST(TreeGravityRelative, ThreadCountIndependentAndActiveSubsetConsistent) {
+  const Particles p = plummer(5000, 17);
+  const auto all = all_indices(p.pos.size());
+  const auto a_old = magnitudes(tree_forces(p, GravityParams{}, all).acc);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Forces f1 = tree_forces_relative(p, GravityParams{}, all, a_old);
+  omp_set_num_threads(2);
+  const Forces f2 = tree_forces_relative(p, GravityParams{}, all, a_old);
+  omp_set_num_threads(saved);
+  EXPECT_EQ(std::memcmp(f1.acc.data(), f2.acc.data(), f1.acc.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(f1.pot.data(), f2.pot.data(), f1.pot.size() * sizeof(double)), 0);
+  // A subset of targets gets bit-identical values (the group criterion uses all group members).
+  const auto some = random_subset(p.pos.size(), 41, 6);
+  const Forces fs = tree_forces_relative(p, GravityParams{}, some, a_old);
+  for (std::size_t i : some) {
+    EXPECT_EQ(fs.acc[i].x, f1.acc[i].x);
+    EXPECT_EQ(fs.acc[i].y, f1.acc[i].y);
+    EXPECT_EQ(fs.acc[i].z, f1.acc[i].z);
+    EXPECT_EQ(fs.pot[i], f1.pot[i]);
+  }
+}
+
+TEST(TreeGravityRelative, NeverApproximatesWithinSoftening) {
+  Rng u(8);
+  const double eps = 0.01;
+  Particles p;
+  for (int c = 0; c < 2; ++c)
+    for (int i = 0; i < 30; ++i)
+      p.pos.push_back(Vec3{2 * eps * c, 0, 0} + Vec3{u(), u(), u()} * (0.02 * eps));
+  p.mass.assign(p.pos.size(), 1.0 / 60);
+  GravityParams par;
+  par.plummer_softening = eps;
+  par.alpha = 1e3;  // would accept everything the safety net allows
+  par.theta_max = 0.9;
+  par.leaf_size = 4;
+  par.group_size = 4;
+  const auto t = all_indices(p.pos.size());
+  const Forces ref = direct_forces(p, par, t);
+  const Forces tree = tree_forces_relative(p, par, t, magnitudes(ref.acc));
+  EXPECT_LT(rms_relative_error(tree, ref, t), 1e-12);
 }
 
 TEST(TreeGravity, CoincidentParticlesAreFinite) {

@@ -32,8 +32,7 @@ const std::array<ToroTest, 5> kToro = {{
     {{1.0, -2.0, 0.4}, {1.0, 2.0, 0.4}, 0.00189, 0.0, 0.02185, 0.02185},
     {{1.0, 0.0, 1000.0}, {1.0, 0.0, 0.01}, 460.894, 19.5975, 0.57506, 5.99924},
     {{1.0, 0.0, 0.01}, {1.0, 0.0, 100.0}, 46.0950, -6.19633, 5.99242, 0.57511},
-    {{5.99924, 19.5975, 460.894}, {5.99242, -6.19633, 46.0950}, 1691.64, 8.68975, 14.2823,
-     31.0426},
+    {{5.99924, 19.5975, 460.894}, {5.99242, -6.19633, 46.0950}, 1691.64, 8.68975, 14.2823, 31.0426},
 }};
 
 RiemannState to3d(const State1D& s, const Vec3& n = kX, const Vec3& tangential = {}) {
@@ -42,17 +41,21 @@ RiemannState to3d(const State1D& s, const Vec3& n = kX, const Vec3& tangential =
 
 double flux_component(const Flux& f, int k) {
   switch (k) {
-    case 0: return f.mass;
-    case 1: return f.momentum.x;
-    case 2: return f.momentum.y;
-    case 3: return f.momentum.z;
-    default: return f.energy;
+    case 0:
+      return f.mass;
+    case 1:
+      return f.momentum.x;
+    case 2:
+      return f.momentum.y;
+    case 3:
+      return f.momentum.z;
+    default:
+      return f.energy;
   }
 }
 
 // |a - b| <= tol * (scale + |b|) for every component.
-void expect_flux_near(const Flux& a, const Flux& b, double tol, double scale = 1.0,
-                      const char* what = "") {
+void expect_flux_near(const Flux& a, const Flux& b, double tol, double scale = 1.0, const char* what = "") {
   for (int k = 0; k < 5; ++k) {
     const double x = flux_component(a, k), y = flux_component(b, k);
     EXPECT_NEAR(x, y, tol * (scale + std::abs(y))) << what << " component " << k;
@@ -78,32 +81,31 @@ struct Rng {
       if (r > 0.1 && r < 1.0) return v * (1.0 / r);
     }
   }
-  RiemannState state(double vel = 1.0) {
-    return {log_uniform(1e-2, 1e2), vec(vel), log_uniform(1e-2, 1e2)};
-  }
+  RiemannState state(double vel = 1.0) { return {log_uniform(1e-2, 1e2), vec(vel), log_uniform(1e-2, 1e2)}; }
 };
 
 // The solvers take face-frame states; the engine boosts lab-frame states by -v_f. This helper
 // does that, so tests can be written with lab-frame velocities.
 enum class Solver { mfm, mfv_toro, mfv_2019, exact };
-Flux lab_flux(Solver s, RiemannState L, RiemannState R, const Vec3& n, const Vec3& v_f,
-              double gamma) {
+Flux lab_flux(Solver s, RiemannState L, RiemannState R, const Vec3& n, const Vec3& v_f, double gamma) {
   L.v -= v_f;
   R.v -= v_f;
   switch (s) {
-    case Solver::mfm: return riemann_flux_mfm(L, R, n, v_f, gamma);
-    case Solver::mfv_toro: return riemann_flux_mfv(L, R, n, v_f, gamma, HllcVariant::toro);
-    case Solver::mfv_2019: return riemann_flux_mfv(L, R, n, v_f, gamma, HllcVariant::swift2019);
-    default: return exact_godunov_flux(L, R, n, v_f, gamma);
+    case Solver::mfm:
+      return riemann_flux_mfm(L, R, n, v_f, gamma);
+    case Solver::mfv_toro:
+      return riemann_flux_mfv(L, R, n, v_f, gamma, HllcVariant::toro);
+    case Solver::mfv_2019:
+      return riemann_flux_mfv(L, R, n, v_f, gamma, HllcVariant::swift2019);
+    default:
+      return exact_godunov_flux(L, R, n, v_f, gamma);
   }
 }
-constexpr std::array<Solver, 4> kAllSolvers = {Solver::mfm, Solver::mfv_toro, Solver::mfv_2019,
-                                               Solver::exact};
+constexpr std::array<Solver, 4> kAllSolvers = {Solver::mfm, Solver::mfv_toro, Solver::mfv_2019, Solver::exact};
 
 // Analytic Euler flux of a uniform lab-frame state through a face moving with v_f:
 // F = F_euler(U).n - (v_f.n) U.
-Flux analytic_moving_face_flux(const RiemannState& W, const Vec3& n, const Vec3& v_f,
-                               double gamma) {
+Flux analytic_moving_face_flux(const RiemannState& W, const Vec3& n, const Vec3& v_f, double gamma) {
   const double rel = dot(W.v - v_f, n);
   const double E = W.P / (gamma - 1.0) + 0.5 * W.rho * norm2(W.v);
   return {W.rho * rel, W.rho * rel * W.v + W.P * n, E * rel + W.P * dot(W.v, n)};
@@ -204,8 +206,8 @@ TEST(RiemannExact, SamplingRegionsAndFanContinuity) {
   // Shock: Rankine-Hugoniot mass conservation across S.
   const Sample1D behind = rs.sample(shock - eps), ahead = rs.sample(shock + eps);
   EXPECT_NEAR(behind.rho * (behind.u - shock), ahead.rho * (ahead.u - shock), 1e-12);
-  EXPECT_NEAR(behind.rho * (behind.u - shock) * behind.u + behind.P,
-              ahead.rho * (ahead.u - shock) * ahead.u + ahead.P, 1e-12);
+  EXPECT_NEAR(behind.rho * (behind.u - shock) * behind.u + behind.P, ahead.rho * (ahead.u - shock) * ahead.u + ahead.P,
+              1e-12);
 }
 
 TEST(RiemannExact, VacuumCases) {
@@ -273,8 +275,7 @@ TEST(RiemannExact, NewtonConvergesOnRandomStates) {
     ASSERT_EQ(rs.vacuum(), 2.0 * (aL + aR) / (g - 1.0) <= R.u - L.u);
     if (rs.vacuum()) continue;
     EXPECT_GT(rs.p_star(), 0.0);
-    EXPECT_LE(std::abs(rs.residual()), 1e-11 * (std::abs(L.u) + std::abs(R.u) + aL + aR))
-        << "trial " << trial;
+    EXPECT_LE(std::abs(rs.residual()), 1e-11 * (std::abs(L.u) + std::abs(R.u) + aL + aR)) << "trial " << trial;
     worst_iter = std::max(worst_iter, rs.iterations());
   }
   EXPECT_LE(worst_iter, 30);
@@ -310,9 +311,8 @@ TEST(RiemannHllc, GodunovFluxOnToroTests) {
     const int comp[3] = {0, 1, 4};
     for (int c = 0; c < 3; ++c) {
       const int k = comp[c];
-      const double scale = std::max({std::abs(flux_component(ex, k)),
-                                     std::abs(flux_component(fL, k)),
-                                     std::abs(flux_component(fR, k))});
+      const double scale =
+          std::max({std::abs(flux_component(ex, k)), std::abs(flux_component(fL, k)), std::abs(flux_component(fR, k))});
       const double diff = std::abs(flux_component(hl, k) - flux_component(ex, k)) / scale;
       EXPECT_LE(diff, bound[t][c]) << "test " << t + 1 << " component " << k;
     }
@@ -343,8 +343,7 @@ TEST(RiemannHllc, ConvergesToGodunovForWeakJumps) {
       const double scale[5] = {base.rho * c, base.rho * c * c, base.rho * c * c, base.rho * c * c,
                                base.rho * c * c * c};
       for (int k = 0; k < 5; ++k)
-        worst = std::max(worst,
-                         std::abs(flux_component(hl, k) - flux_component(ex, k)) / scale[k]);
+        worst = std::max(worst, std::abs(flux_component(hl, k) - flux_component(ex, k)) / scale[k]);
     }
     EXPECT_LT(worst, 0.5 * eps * eps) << "eps = " << eps;
   }
@@ -359,10 +358,9 @@ TEST(RiemannHllc, IsolatedContactIsExact) {
     const RiemannState L{1.0, un * n + Vec3{2, -1, 0}, 0.8};  // {2,-1,0} is orthogonal to n
     const RiemannState R{0.2, un * n + Vec3{0, 1, -1}, 0.8};
     for (Solver s : {Solver::mfv_toro, Solver::mfv_2019}) {
-      expect_flux_near(riemann_flux_mfv(L, R, n, v_f, kGamma53,
-                                        s == Solver::mfv_toro ? HllcVariant::toro
-                                                              : HllcVariant::swift2019),
-                       exact_godunov_flux(L, R, n, v_f, kGamma53), 1e-14, 1.0, "contact");
+      expect_flux_near(
+          riemann_flux_mfv(L, R, n, v_f, kGamma53, s == Solver::mfv_toro ? HllcVariant::toro : HllcVariant::swift2019),
+          exact_godunov_flux(L, R, n, v_f, kGamma53), 1e-14, 1.0, "contact");
     }
     const WaveEstimates w = wave_estimates(L, R, n, kGamma53);
     EXPECT_NEAR(w.pstar, 0.8, 1e-15);
@@ -406,8 +404,7 @@ TEST(RiemannFlux, GalileanConsistency) {
     for (Solver s : kAllSolvers) {
       const Flux F = lab_flux(s, L, R, n, v_f, kGamma53);
       const Flux Fb = lab_flux(s, Lb, Rb, n, v_f + b, kGamma53);
-      const Flux expect{F.mass, F.momentum + b * F.mass,
-                        F.energy + dot(b, F.momentum) + 0.5 * norm2(b) * F.mass};
+      const Flux expect{F.mass, F.momentum + b * F.mass, F.energy + dot(b, F.momentum) + 0.5 * norm2(b) * F.mass};
       expect_flux_near(Fb, expect, 1e-12, 1e3, "boost");
     }
   }
@@ -472,8 +469,7 @@ TEST(RiemannFlux, PairExchangeConservesStructurally) {
       const Flux F = lab_flux(s, Wi, Wj, n, v_f, kGamma53);
       exchange(qi, qj, F, area_dt);
       // Exact up to the rounding of the two additions.
-      const double eps = 4e-16 * (10.0 + area_dt * (std::abs(F.mass) + norm(F.momentum) +
-                                                    std::abs(F.energy)));
+      const double eps = 4e-16 * (10.0 + area_dt * (std::abs(F.mass) + norm(F.momentum) + std::abs(F.energy)));
       EXPECT_NEAR(qi.m + qj.m, qi0.m + qj0.m, eps);
       EXPECT_NEAR(norm(qi.p + qj.p - qi0.p - qj0.p), 0.0, eps);
       EXPECT_NEAR(qi.E + qj.E, qi0.E + qj0.E, eps);
@@ -504,14 +500,13 @@ TEST(RiemannMfm, ZeroMassFluxAndPvrsPressure) {
     const double aL = std::sqrt(g * L.P / L.rho), aR = std::sqrt(g * R.P / R.rho);
     if (2.0 * (aL + aR) / (g - 1.0) <= uR - uL) continue;  // vacuum: tested below
     // PHYSICS §2.6, written out independently.
-    const double pstar =
-        std::max(0.0, 0.5 * (L.P + R.P) - 0.125 * (uR - uL) * (L.rho + R.rho) * (aL + aR));
+    const double pstar = std::max(0.0, 0.5 * (L.P + R.P) - 0.125 * (uR - uL) * (L.rho + R.rho) * (aL + aR));
     auto q = [&](double P) {
       return (pstar <= P || P == 0.0) ? 1.0 : std::sqrt(1.0 + (g + 1.0) / (2.0 * g) * (pstar / P - 1.0));
     };
     const double SL = uL - aL * q(L.P), SR = uR + aR * q(R.P);
-    const double Sstar = (R.P - L.P + L.rho * uL * (SL - uL) - R.rho * uR * (SR - uR)) /
-                         (L.rho * (SL - uL) - R.rho * (SR - uR));
+    const double Sstar =
+        (R.P - L.P + L.rho * uL * (SL - uL) - R.rho * uR * (SR - uR)) / (L.rho * (SL - uL) - R.rho * (SR - uR));
     const Flux F = riemann_flux_mfm(L, R, n, v_f, g);
     EXPECT_EQ(F.mass, 0.0);
     const double scale = 1.0 + pstar;
@@ -565,8 +560,7 @@ TEST(RiemannHllc, Swift2019DiffersOnlyByTheDocumentedFactor) {
     // dF_2019 = S_K rho_K (S* - u_K) (n, S* + P_K/(rho_K (S_K - u_K))), as PHYSICS §2.7 writes it.
     const double c9 = SK * K.rho * (w.Sstar - uK);
     EXPECT_NEAR(norm(d9.momentum - c9 * n), 0.0, 1e-12 * (1 + std::abs(c9)));
-    EXPECT_NEAR(d9.energy, c9 * (w.Sstar + K.P / (K.rho * (SK - uK))),
-                1e-12 * (1 + std::abs(d9.energy)));
+    EXPECT_NEAR(d9.energy, c9 * (w.Sstar + K.P / (K.rho * (SK - uK))), 1e-12 * (1 + std::abs(d9.energy)));
     EXPECT_NEAR(norm(dt.momentum - ratio * d9.momentum), 0.0, 1e-12 * (1 + norm(dt.momentum)));
     EXPECT_NEAR(dt.energy, ratio * d9.energy, 1e-12 * (1 + std::abs(dt.energy)));
   }
@@ -629,8 +623,8 @@ TEST(RiemannVacuum, MfvUsesTheExactVacuumSolution) {
   // Left gas moving supersonically towards the vacuum: the face sees the left state.
   {
     const RiemannState gas{1.0, 2.0 * a * n + Vec3{0.5, 0, 0}, 1.0};
-    expect_flux_near(riemann_flux_mfv(gas, vac, n, v_f, g), deboost(euler_flux(gas, n, g), v_f),
-                     1e-15, 1.0, "supersonic");
+    expect_flux_near(riemann_flux_mfv(gas, vac, n, v_f, g), deboost(euler_flux(gas, n, g), v_f), 1e-15, 1.0,
+                     "supersonic");
   }
   // Generated vacuum between two gases: zero flux; both vacuum: zero flux.
   {
@@ -650,8 +644,8 @@ TEST(RiemannVacuum, DegenerateStatesGiveFiniteFluxes) {
   // MFM never moves mass, and p* >= 0.
   Rng rng;
   const std::array<RiemannState, 4> special = {{
-      {0.0, {}, 0.0},                 // vacuum
-      {1.0, {0.5, 0.0, 0.0}, 0.0},    // cold gas
+      {0.0, {}, 0.0},               // vacuum
+      {1.0, {0.5, 0.0, 0.0}, 0.0},  // cold gas
       {1e-12, {0.0, 0.0, 0.0}, 1e-12},
       {1.0, {-3.0, 0.0, 0.0}, 1e-10},
   }};

@@ -76,9 +76,12 @@ std::optional<YAML::Node> ParameterFile::find(const std::string& key) const {
 void ParameterFile::type_error(const std::string& key, const std::string& expected) const {
   const auto node = find(key);
   std::string got = "?";
-  if (node && node->IsScalar()) got = node->Scalar();
-  else if (node && node->IsSequence()) got = "a list";
-  else if (node && node->IsMap()) got = "a map";
+  if (node && node->IsScalar())
+    got = node->Scalar();
+  else if (node && node->IsSequence())
+    got = "a list";
+  else if (node && node->IsMap())
+    got = "a map";
   throw InputError(path_ + ": " + key + " must be " + expected + ", got '" + got + "'");
 }
 
@@ -123,8 +126,10 @@ bool ParameterFile::get_bool(const std::string& key, bool default_value) {
   if (node) {
     if (!node->IsScalar()) type_error(key, "true or false");
     const std::string& text = node->Scalar();
-    if (text == "1") value = true;
-    else if (text == "0") value = false;
+    if (text == "1")
+      value = true;
+    else if (text == "0")
+      value = false;
     else {
       try {
         value = node->as<bool>();
@@ -153,8 +158,7 @@ std::string ParameterFile::require_string(const std::string& key) {
   return get_string(key, "");
 }
 
-std::vector<double> ParameterFile::get_double_list(const std::string& key,
-                                                   const std::vector<double>& default_value) {
+std::vector<double> ParameterFile::get_double_list(const std::string& key, const std::vector<double>& default_value) {
   const auto node = find(key);
   std::vector<double> value = default_value;
   if (node) {

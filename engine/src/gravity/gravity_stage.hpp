@@ -2,7 +2,9 @@
 // The engine's use of the tree gravity solver: only scenes with Gravity.enabled construct it, so
 // hydro-only runs execute no gravity code and store no gravity fields. Forces are computed for the
 // active particles each step (PHYSICS.md 4); the tree is refitted, and rebuilt when loose or when
-// the particle order changed.
+// the particle order changed. The solver's relative opening criterion uses |a_grav| of each
+// particle's previous evaluation (kept in the particle between steps; zero before the first one,
+// which therefore uses the geometric criterion with Gravity.opening_angle).
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -26,11 +28,13 @@ class GravityStage {
     const std::size_t n = parts.size();
     positions_.resize(n);
     masses_.resize(n);
+    previous_.resize(n);
     bool order_changed = ids_.size() != n;
     ids_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       positions_[i] = parts[i].x;
       masses_[i] = parts[i].m;
+      previous_[i] = norm(parts[i].a_grav);
       order_changed = order_changed || ids_[i] != parts[i].id;
       ids_[i] = parts[i].id;
     }
@@ -44,7 +48,7 @@ class GravityStage {
       if (is_active(parts[i])) targets_.push_back(i);
     acc_.resize(n);
     pot_.resize(n);
-    solver_.compute(targets_, acc_, pot_);
+    solver_.compute(targets_, acc_, pot_, previous_);
     for (const auto i : targets_) {
       parts[i].a_grav = acc_[i];
       parts[i].potential = pot_[i];
@@ -64,7 +68,7 @@ class GravityStage {
   gravity::TreeGravity solver_;
   double eta_, softening_;
   std::vector<Vec3> positions_, acc_;
-  std::vector<double> masses_, pot_;
+  std::vector<double> masses_, pot_, previous_;  // previous_: |a_grav| of the last evaluation
   std::vector<std::uint64_t> ids_;
   std::vector<std::size_t> targets_;
   std::size_t interactions_ = 0;

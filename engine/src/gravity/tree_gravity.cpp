@@ -398,7 +398,9 @@ void TreeGravity::compute_moments() {
     }
     nd.bmax2 = std::max(sq(cx - lo[0]), sq(hi[0] - cx)) + std::max(sq(cy - lo[1]), sq(hi[1] - cy)) +
                std::max(sq(cz - lo[2]), sq(hi[2] - cz));
-    radius_sum_ += std::sqrt(nd.bmax2);
+    const double bmax = std::sqrt(nd.bmax2);
+    nd.mb3 = M * bmax * nd.bmax2;
+    radius_sum_ += bmax;
   }
 }
 
@@ -409,12 +411,12 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
   const double H2 = kernel_.H * kernel_.H;
   const auto min_mp = static_cast<std::uint32_t>(params_.min_multipole_count);
   // Relative criterion if every particle of the group has a previous acceleration (a_min > 0):
-  //   G M b_max^2 / r^4 <= alpha a_min  and  b_max < theta_max r;
+  //   G M b_max^3 / r^5 <= alpha a_min  and  b_max < theta_max r   (squared: no square roots);
   // otherwise the geometric criterion b_max < theta r. r = dist(com, group box).
   const bool relative = a_min > 0;
   const double theta2 = relative ? params_.theta_max * params_.theta_max
                                  : params_.theta * params_.theta;
-  const double tol = relative ? params_.alpha * a_min / params_.G : 0.0;  // alpha a_min / G
+  const double tol2 = relative ? sq(params_.alpha * a_min / params_.G) : 0.0;  // (alpha a_min/G)^2
 
   // Walk: build the interaction lists of this group.
   s.clear();
@@ -425,11 +427,7 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
     bool accept = false;
     if (nd.end - nd.begin >= min_mp) {
       const double r2 = point_box_dist2(nd.cx, nd.cy, nd.cz, g.lo, g.hi);
-#ifndef OPEN_POW3
-      if (r2 * theta2 > nd.bmax2 && (!relative || nd.m * nd.bmax2 <= tol * r2 * r2))
-#else
-      if (r2 * theta2 > nd.bmax2 && (!relative || nd.m * nd.bmax2 * std::sqrt(nd.bmax2) <= tol * r2 * r2 * std::sqrt(r2)))
-#endif
+      if (r2 * theta2 > nd.bmax2 && (!relative || nd.mb3 * nd.mb3 <= tol2 * sq(r2 * r2) * r2))
         accept = box_box_dist2(nd.lo, nd.hi, g.lo, g.hi) >= H2;  // softening guard
     }
     if (accept) {

@@ -8,20 +8,31 @@
 // the walk is stackless. Every node keeps the tight bounding box of its particles.
 //
 // Walk: targets are processed in groups (the largest tree nodes with <= group_size particles); the
-// tree is walked once per group that holds an active target. A node is approximated by its
-// multipole only if
-//   (1) dist(com, group box) > b_max / theta, where b_max is the distance from the node's centre of
-//       mass to the farthest corner of its bounding box (Salmon & Warren 1994 "b_max" criterion),
+// tree is walked once per group that holds an active target. With r = dist(com, group box) and
+// b_max the distance from the node's centre of mass to the farthest corner of its bounding box, a
+// node is approximated by its multipole only if
+//   (1) the opening criterion holds:
+//       - relative (Gadget-2/4 style, used when every particle of the group has a previous
+//         acceleration |a_old| > 0 passed to compute()): G M b_max^3 / r^5 <= alpha a_min, i.e.
+//         the size of the node's leading truncated (octupole) term is below alpha times the
+//         smallest |a_old| of the group's particles, and also b_max < theta_max r (safety net);
+//       - geometric otherwise (first evaluation): b_max < theta r (Salmon & Warren 1994);
 //   (2) dist(node box, group box) >= H_g, so no pair it stands for can lie inside the softening
 //       support (those pairs are summed directly with the softened kernel), and
 //   (3) it holds at least min_multipole_count particles (tiny nodes are cheaper summed directly).
-// Whether a node is opened depends only on the tree and on the group, never on which other targets
-// are active, so a particle's acceleration is the same whatever the active set. Each target's sum
-// is done by one thread in walk order: results do not depend on the number of threads.
+// The group's a_min is taken over all of its particles, active or not, and r over its whole box:
+// the criterion is conservative for every target of the group. Whether a node is opened depends
+// only on the tree, the group and the previous accelerations, never on which other targets are
+// active, so a particle's acceleration is the same whatever the active set. Each target's sum is
+// done by one thread in walk order: results do not depend on the number of threads.
 //
-// Accuracy/cost (32^3 Evrard sphere, eps = 0.001, RMS relative force error against direct
-// summation): theta 0.3: 1.1e-4, 0.4: 2.6e-4 (default), 0.45: 4e-4, 0.5: 6e-4, 0.6: 1.3e-3.
-// A uniform random cube is harder (small forces near its centre): 5.7e-4 at theta 0.4, N = 4000.
+// Accuracy/cost, RMS relative force error against direct summation (a_old from a first
+// geometric pass, as the engine does; exact a_old gives the same to 3 digits):
+//   geometric: 32^3 Evrard sphere (eps = 0.001): theta 0.3: 1.1e-4, 0.4: 2.6e-4 (1460 interactions
+//     per particle), 0.5: 6e-4, 0.6: 1.3e-3. Uniform random cube, N = 4000: 5.7e-4 at theta 0.4.
+//   relative (theta_max 0.7): Evrard 32^3: alpha 0.001: 3.0e-4, 0.002: 4.8e-4, 0.003: 6.1e-4
+//     (default, 860 interactions per particle), 0.004: 7.2e-4, 0.008: 1.1e-3; at alpha 0.003 the
+//     uniform cube (N = 4000) gives 5.6e-4 and the Plummer sphere (N = 4000) 4.7e-4.
 //
 // Potentials exclude the self-interaction (no -G m_i / eps term), so
 // 0.5 * sum_i m_i pot_i is the potential energy.
@@ -36,7 +47,8 @@
 namespace arena::gravity {
 
 /// Default tolerance alpha of the relative opening criterion (GravityParams::alpha).
-inline constexpr double kDefaultRelativeOpeningTolerance = 0.002;
+/// RMS relative force error ~6e-4 on the 32^3 Evrard sphere, the N = 4000 cube and Plummer sphere.
+inline constexpr double kDefaultRelativeOpeningTolerance = 0.003;
 /// Default geometric safety net of the relative criterion (GravityParams::theta_max).
 inline constexpr double kDefaultMaxOpeningAngle = 0.7;
 
@@ -78,6 +90,10 @@ class TreeGravity {
 
   /// Accelerations and (specific) potentials of the listed targets (indices into the arrays given
   /// to build/refit). Writes acc[i] and pot[i] for those i only; acc and pot must have size N.
+  /// previous_acceleration (empty, or size N, indexed like acc): |a| of each particle from its
+  /// previous gravity evaluation, 0 if none. It selects the relative opening criterion for every
+  /// target group whose particles all have a value > 0 (and alpha > 0); other groups, and all
+  /// groups if it is empty, use the geometric criterion with theta.
   /// Not safe to call concurrently on the same object (it updates the counters).
   void compute(std::span<const std::size_t> targets, std::span<Vec3> acc, std::span<double> pot,
                std::span<const double> previous_acceleration = {}) const;
@@ -106,6 +122,7 @@ class TreeGravity {
     double qxx, qxy, qxz, qyy, qyz, qzz;   // traceless quadrupole sum m (3 d d - d^2 I)
     double lo[3], hi[3];                   // tight bounding box
     double bmax2;                          // squared distance com -> farthest box corner
+    double mb3;                            // m * b_max^3 (relative opening criterion)
     std::uint32_t begin, end;              // particle range in sorted order
     std::uint32_t next;                    // index of the node after this subtree
     std::uint32_t leaf;                    // 1 if leaf

@@ -25,19 +25,19 @@ struct AnarchyPuPart : PressureEnergyPart {
   // Persist across steps (PHYSICS.md 3.2, "must be kept"). alpha < 0 means "not yet initialised
   // from the parameters" (init_from_ic has no access to them); prepare_force sets it on the first
   // evaluation.
-  double alpha = -1;        // viscosity alpha_i
-  double alpha_D = 0;       // diffusion alpha_D,i
-  double div_v_prev = 0;    // (div v) at the particle's previous prepare_force (eqs. 13-14)
+  double alpha = -1;      // viscosity alpha_i
+  double alpha_D = 0;     // diffusion alpha_D,i
+  double div_v_prev = 0;  // (div v) at the particle's previous prepare_force (eqs. 13-14)
   // Gradient loop results. v_sig_grad is kept apart from PartCore::v_sig so that no loop reads a
   // field of pj that the same loop writes for pj.
-  double v_sig_grad = 0;    // max(2 c_i, max_j [c_i + c_j - 3 mu_ij]) over r < H_i
-  double laplace_u = 0;     // 2 sum_j (m_j/rho_j)(u_i - u_j) dW_i/dr / r
+  double v_sig_grad = 0;  // max(2 c_i, max_j [c_i + c_j - 3 mu_ij]) over r < H_i
+  double laplace_u = 0;   // 2 sum_j (m_j/rho_j)(u_i - u_j) dW_i/dr / r
 };
 
 namespace anarchy {
 
 struct Params {
-  pu::Params pu;                  // pu.viscosity.alpha is the *initial* alpha here
+  pu::Params pu;  // pu.viscosity.alpha is the *initial* alpha here
   double alpha_max = 2.0;
   double alpha_min = 0.0;
   double viscosity_length = 0.25;  // ell: decay time tau = H / (ell c)

@@ -12,8 +12,8 @@
 namespace arena {
 
 struct DensitySphPart : sph::SphPart {
-  double f_gradh = 1;     // grad-h factor f_i (paper eq. 7)
-  double thermal = 0;     // predicted u (DU) or A (DA)
+  double f_gradh = 1;  // grad-h factor f_i (paper eq. 7)
+  double thermal = 0;  // predicted u (DU) or A (DA)
   double thermal_full = 0;
   double dthermal_dt = 0;
 };
@@ -23,8 +23,14 @@ struct EnergyVariable {
   static constexpr std::string_view scheme_name = "du";
   static constexpr std::string_view description = "Density-Energy SPH (SWIFT Minimal), fixed viscosity";
   static double pressure(double rho, double u) { return (hydro_gamma - 1.0) * rho * u; }
-  static double internal_energy(double rho, double u) { (void)rho; return u; }
-  static double from_internal_energy(double rho, double u) { (void)rho; return u; }
+  static double internal_energy(double rho, double u) {
+    (void)rho;
+    return u;
+  }
+  static double from_internal_energy(double rho, double u) {
+    (void)rho;
+    return u;
+  }
 };
 
 // DA: the thermal variable is A = P / rho^gamma; only viscosity changes it.

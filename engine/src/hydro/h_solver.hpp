@@ -14,7 +14,7 @@ namespace arena {
 
 struct NeighbourEntry {
   std::uint32_t j;
-  Vec3 dx;    // x_i - x_j
+  Vec3 dx;  // x_i - x_j
   double r2;
   double r;
   kernels::KernelValue W;  // at the h of the latest number-density evaluation (0 beyond H)

@@ -16,7 +16,7 @@ struct DensityPair {
 
 // Symmetric pair with r_ij < max(H_i, H_j); evaluated once for each active side.
 struct ForcePair {
-  Vec3 dx;        // x_i - x_j
+  Vec3 dx;  // x_i - x_j
   double r;
   double r_inv;
   double dWi_dr;  // dW(r, h_i)/dr, zero beyond H_i
@@ -26,9 +26,9 @@ struct ForcePair {
 
 // What the h solve leaves for a scheme's end of density.
 struct DensityContext {
-  double n;         // kernel-weighted number density incl. self
+  double n;  // kernel-weighted number density incl. self
   double dn_dh;
-  bool at_h_max;    // h was capped at h_max: grad-h terms are switched off (PHYSICS.md 1.5)
+  bool at_h_max;  // h was capped at h_max: grad-h terms are switched off (PHYSICS.md 1.5)
 };
 
 }  // namespace arena

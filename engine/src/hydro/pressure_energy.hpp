@@ -13,8 +13,8 @@ namespace arena {
 
 struct PressureEnergyPart : sph::SphPart {
   double u = 0, u_full = 0, du_dt = 0;
-  double dP_dh = 0;        // d P-bar / dh
-  double gradh_F = 0;      // F_i of PHYSICS.md 2.3: f_ij = 1 - F_i / (m_j u_j)
+  double dP_dh = 0;    // d P-bar / dh
+  double gradh_F = 0;  // F_i of PHYSICS.md 2.3: f_ij = 1 - F_i / (m_j u_j)
 };
 
 namespace pu {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/particle.hpp"
 #include "core/parameters.hpp"
+#include "core/particle.hpp"
 #include "hydro/pair_geometry.hpp"
 
 namespace arena::sph {
@@ -15,13 +15,13 @@ constexpr double viscosity_beta = 3.0;  // const_viscosity_beta
 
 // Fields of every SPH particle on top of the core.
 struct SphPart : PartCore {
-  double P = 0;           // pressure used by the force (P-bar for PU)
-  double c = 0;           // sound speed
-  double balsara = 0;     // B_i (alpha premultiplied for the fixed-alpha schemes)
+  double P = 0;        // pressure used by the force (P-bar for PU)
+  double c = 0;        // sound speed
+  double balsara = 0;  // B_i (alpha premultiplied for the fixed-alpha schemes)
   double drho_dh = 0;
   double div_v = 0;
   double curl_v = 0;
-  Vec3 curl_sum;          // accumulator of sum m_j v_ij x grad W_i during the density loop
+  Vec3 curl_sum;  // accumulator of sum m_j v_ij x grad W_i during the density loop
 };
 
 struct ViscosityParams {

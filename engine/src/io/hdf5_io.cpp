@@ -21,8 +21,8 @@ struct Handle {
 
 bool has_link(hid_t loc, const char* name) { return H5Lexists(loc, name, H5P_DEFAULT) > 0; }
 
-std::vector<double> read_dataset(hid_t group, const std::string& file, const std::string& name,
-                                 std::size_t n, int components) {
+std::vector<double> read_dataset(hid_t group, const std::string& file, const std::string& name, std::size_t n,
+                                 int components) {
   Handle dataset{H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose};
   if (dataset.id < 0) throw InputError(file + ": cannot open dataset /PartType0/" + name);
   Handle space{H5Dget_space(dataset.id), H5Sclose};
@@ -31,8 +31,8 @@ std::vector<double> read_dataset(hid_t group, const std::string& file, const std
   const bool shape_ok = components == 1 ? (rank == 1 && dims[0] == n) || (rank == 2 && dims[0] == n && dims[1] == 1)
                                         : rank == 2 && dims[0] == n && dims[1] == static_cast<hsize_t>(components);
   if (!shape_ok)
-    throw InputError(file + ": dataset /PartType0/" + name + " has the wrong shape (expected " +
-                     std::to_string(n) + " x " + std::to_string(components) + ")");
+    throw InputError(file + ": dataset /PartType0/" + name + " has the wrong shape (expected " + std::to_string(n) +
+                     " x " + std::to_string(components) + ")");
   std::vector<double> values(n * components);
   if (H5Dread(dataset.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
     throw InputError(file + ": cannot read dataset /PartType0/" + name);
@@ -55,7 +55,9 @@ void write_attribute(hid_t loc, const char* name, hid_t type, const T* values, h
   Handle attribute{H5Acreate2(loc, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
   H5Awrite(attribute.id, type, values);
 }
-void write_double(hid_t loc, const char* name, double value) { write_attribute(loc, name, H5T_NATIVE_DOUBLE, &value, 1); }
+void write_double(hid_t loc, const char* name, double value) {
+  write_attribute(loc, name, H5T_NATIVE_DOUBLE, &value, 1);
+}
 void write_int(hid_t loc, const char* name, int value) { write_attribute(loc, name, H5T_NATIVE_INT, &value, 1); }
 void write_string(hid_t loc, const char* name, const std::string& value) {
   Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
@@ -148,8 +150,7 @@ InitialConditions read_initial_conditions(const std::string& path, bool periodic
     if (!(ic.h[i] > 0)) throw InputError(path + ": /PartType0/SmoothingLength" + where + " is not positive");
     if (!(ic.u[i] > 0)) throw InputError(path + ": /PartType0/" + u_name + where + " is not positive");
     if (!ic.box.inside(ic.x[i])) {
-      if (!periodic)
-        throw InputError(path + ": /PartType0/Coordinates" + where + " lies outside the open box");
+      if (!periodic) throw InputError(path + ": /PartType0/Coordinates" + where + " lies outside the open box");
       ic.box.wrap(ic.x[i]);
     }
   }
@@ -212,8 +213,8 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
     {
       Handle policy{H5Gcreate2(file.id, "Policy", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
       write_int(policy.id, "hydro", 1);
-      write_int(policy.id, "self gravity", data.parameters.contains("Gravity.enabled") &&
-                                                   data.parameters.at("Gravity.enabled") == "true");
+      write_int(policy.id, "self gravity",
+                data.parameters.contains("Gravity.enabled") && data.parameters.at("Gravity.enabled") == "true");
       write_int(policy.id, "cosmological integration", 0);
     }
     {
@@ -247,18 +248,18 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
     {
       const hsize_t dims[1] = {n};
       Handle space{H5Screate_simple(1, dims, nullptr), H5Sclose};
-      Handle dataset{H5Dcreate2(group.id, "ParticleIDs", H5T_NATIVE_UINT64, space.id, H5P_DEFAULT, H5P_DEFAULT,
-                                H5P_DEFAULT),
-                     H5Dclose};
+      Handle dataset{
+          H5Dcreate2(group.id, "ParticleIDs", H5T_NATIVE_UINT64, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+          H5Dclose};
       H5Dwrite(dataset.id, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.ids.data());
       write_unit_attributes(dataset.id, units::none, "Unique IDs of the particles");
     }
     for (const auto& field : data.fields) {
       const hsize_t dims[2] = {n, static_cast<hsize_t>(field.components)};
       Handle space{H5Screate_simple(field.components == 1 ? 1 : 2, dims, nullptr), H5Sclose};
-      Handle dataset{H5Dcreate2(group.id, field.name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT,
-                                H5P_DEFAULT),
-                     H5Dclose};
+      Handle dataset{
+          H5Dcreate2(group.id, field.name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+          H5Dclose};
       if (dataset.id < 0 ||
           H5Dwrite(dataset.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, field.values.data()) < 0)
         throw InputError(path + ": cannot write dataset /PartType0/" + field.name);

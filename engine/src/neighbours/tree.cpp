@@ -59,8 +59,7 @@ std::vector<std::uint32_t> NeighbourTree::morton_order(std::span<const Vec3> x, 
   for (std::size_t i = 0; i < x.size(); ++i) keys[i] = morton_key(x[i], frame);
   std::vector<std::uint32_t> order(x.size());
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
   return order;
 }
 

@@ -15,8 +15,8 @@
 namespace arena {
 
 struct TreeNode {
-  Vec3 lo, hi;          // bounding box of the particles (refitted)
-  double H_max = 0;     // largest support radius of the particles
+  Vec3 lo, hi;                       // bounding box of the particles (refitted)
+  double H_max = 0;                  // largest support radius of the particles
   std::uint32_t begin = 0, end = 0;  // particle range
   std::int32_t first_child = -1;     // children are contiguous; -1 for a leaf
   std::int32_t num_children = 0;
@@ -59,8 +59,7 @@ class NeighbourTree {
 
   // Leaves that may hold partners of any particle in [lo, hi] with support up to `radius`:
   // gather asks dist < radius, symmetric asks dist < max(radius, node H_max).
-  void walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind,
-            std::vector<LeafHit>& out) const;
+  void walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind, std::vector<LeafHit>& out) const;
 
   const std::vector<TreeNode>& nodes() const { return nodes_; }
   const std::vector<std::int32_t>& leaves() const { return leaves_; }

@@ -46,17 +46,17 @@ std::vector<std::string> kernel_list(std::index_sequence<I...>) {
 
 }  // namespace
 
-std::vector<SchemeEntry> known_schemes() {
-  return scheme_list(std::make_index_sequence<std::tuple_size_v<Schemes>>{});
-}
+std::vector<SchemeEntry> known_schemes() { return scheme_list(std::make_index_sequence<std::tuple_size_v<Schemes>>{}); }
 std::vector<std::string> known_kernels() { return kernel_list(std::make_index_sequence<std::tuple_size_v<Kernels>>{}); }
 
 void run_simulation(ParameterFile& file, const RunConfig& config) {
   bool scheme_known = false, kernel_known = false;
   for (const auto& s : known_schemes()) scheme_known = scheme_known || s.name == config.scheme;
   for (const auto& k : known_kernels()) kernel_known = kernel_known || k == config.kernel;
-  if (!scheme_known) throw InputError(file.path() + ": Scheme.name '" + config.scheme + "' is not a known scheme (arena list)");
-  if (!kernel_known) throw InputError(file.path() + ": Scheme.kernel '" + config.kernel + "' is not a known kernel (arena list)");
+  if (!scheme_known)
+    throw InputError(file.path() + ": Scheme.name '" + config.scheme + "' is not a known scheme (arena list)");
+  if (!kernel_known)
+    throw InputError(file.path() + ": Scheme.kernel '" + config.kernel + "' is not a known kernel (arena list)");
   dispatch_kernel(file, config, std::make_index_sequence<std::tuple_size_v<Kernels>>{});
 }
 

@@ -35,7 +35,7 @@ struct RunConfig {
 
   double statistics_delta_time = 0;  // 0: first and last step only
 
-  double damping_time = 0;  // Relaxation: v *= exp(-dt / damping_time) each kick (glass making)
+  double damping_time = 0;         // Relaxation: v *= exp(-dt / damping_time) each kick (glass making)
   double quench_damping_time = 0;  // Relaxation: damping time from quench_start_time on (0: none)
   double quench_start_time = 0;
 
@@ -45,7 +45,7 @@ struct RunConfig {
   double gravity_theta = 0.4;
   double gravity_eta = 0.025;
 
-  double max_energy_drift = 0;  // Health: relative drift of total energy that fails the run (0: off)
+  double max_energy_drift = 0;             // Health: relative drift of total energy that fails the run (0: off)
   double max_h_at_bounds_fraction = 0.01;  // Health: share of particles allowed at h_max
 
   int threads = 0;  // 0: OpenMP default

@@ -23,7 +23,7 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
   simulation.run();
 }
 
-#define ARENA_INSTANTIATE_SCHEME(SCHEME)                                                    \
+#define ARENA_INSTANTIATE_SCHEME(SCHEME)                                                     \
   template void run_typed<SCHEME, kernels::CubicSpline>(ParameterFile&, const RunConfig&);   \
   template void run_typed<SCHEME, kernels::QuinticSpline>(ParameterFile&, const RunConfig&); \
   template void run_typed<SCHEME, kernels::WendlandC2>(ParameterFile&, const RunConfig&);

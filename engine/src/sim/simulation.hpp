@@ -283,8 +283,8 @@ class Simulation {
     }
     if (failed_id)
       throw NumericalError("h solver: particle " + std::to_string(failed_id.load()) + " did not converge in " +
-                           std::to_string(config_.h_solver.max_iterations) + " iterations at t = " +
-                           std::to_string(time()));
+                           std::to_string(config_.h_solver.max_iterations) +
+                           " iterations at t = " + std::to_string(time()));
     summary_.density_pairs += pairs;
     summary_.h_iterations += iterations;
     phase("density") += omp_get_wtime() - start;
@@ -452,9 +452,9 @@ class Simulation {
       global_bin = std::min(global_bin, p.time_bin);
     }
     if (small_id)
-      throw NumericalError("time step: particle " + std::to_string(small_id) + " needs dt = " +
-                           std::to_string(small_dt) + " below dt_min = " + std::to_string(config_.dt_min) +
-                           " at t = " + std::to_string(time()));
+      throw NumericalError("time step: particle " + std::to_string(small_id) +
+                           " needs dt = " + std::to_string(small_dt) +
+                           " below dt_min = " + std::to_string(config_.dt_min) + " at t = " + std::to_string(time()));
     if (config_.global_timestep)
       for (auto& p : parts_) p.time_bin = global_bin;
     else if (config_.timestep_limiter)
@@ -587,20 +587,26 @@ class Simulation {
       const Part& p = parts_[i];
       const double u = S::internal_energy(p);
       const char* failed = nullptr;
-      if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z)) failed = "position or velocity not finite";
-      else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z)) failed = "acceleration not finite";
-      else if (!(p.m > 0)) failed = "mass not positive";
-      else if (!(p.rho > 0) || !std::isfinite(p.rho)) failed = "density not positive and finite";
-      else if (!(u >= 0) || !std::isfinite(u)) failed = "internal energy negative or not finite";
-      else if (!(p.h > 0) || !std::isfinite(p.h)) failed = "smoothing length not positive and finite";
+      if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z))
+        failed = "position or velocity not finite";
+      else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z))
+        failed = "acceleration not finite";
+      else if (!(p.m > 0))
+        failed = "mass not positive";
+      else if (!(p.rho > 0) || !std::isfinite(p.rho))
+        failed = "density not positive and finite";
+      else if (!(u >= 0) || !std::isfinite(u))
+        failed = "internal energy negative or not finite";
+      else if (!(p.h > 0) || !std::isfinite(p.h))
+        failed = "smoothing length not positive and finite";
       if (failed)
         throw NumericalError(std::string("health check: ") + failed + " for particle " + std::to_string(p.id) +
                              " at t = " + std::to_string(time()));
       if (p.h >= config_.h_solver.h_max) ++at_h_max;
     }
     if (at_h_max > std::max<double>(8.0, config_.max_h_at_bounds_fraction * parts_.size()))
-      throw NumericalError("health check: " + std::to_string(at_h_max) + " particles at h_max at t = " +
-                           std::to_string(time()));
+      throw NumericalError("health check: " + std::to_string(at_h_max) +
+                           " particles at h_max at t = " + std::to_string(time()));
   }
 
   // ---- outputs ----------------------------------------------------------------------------
@@ -672,8 +678,9 @@ class Simulation {
          [](const Part& p, double* o) { o[0] = p.time_bin; }});
     for (const auto& field : S::output_fields()) add(field);
     if (gravity_) {
-      add({"Potentials", "Gravitational potentials of the particles", {0, 2, -2}, 1,
-           [](const Part& p, double* o) { o[0] = p.potential; }});
+      add({"Potentials", "Gravitational potentials of the particles", {0, 2, -2}, 1, [](const Part& p, double* o) {
+             o[0] = p.potential;
+           }});
       add({"GravityAccelerations", "Gravitational accelerations of the particles", units::acceleration, 3,
            [](const Part& p, double* o) { o[0] = p.a_grav.x, o[1] = p.a_grav.y, o[2] = p.a_grav.z; }});
     }
@@ -746,7 +753,7 @@ class Simulation {
     std::uint32_t thread = 0, offset = 0, count = 0;
   };
   std::vector<std::vector<std::uint32_t>> gradient_neighbours_;  // per thread, from the density loop
-  std::vector<NeighbourSpan> neighbour_span_;                     // per particle
+  std::vector<NeighbourSpan> neighbour_span_;                    // per particle
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   std::vector<std::int32_t> active_leaves_;

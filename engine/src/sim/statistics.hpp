@@ -31,8 +31,7 @@ class StatisticsFile {
     close();
     path_ = path;
     file_ = std::fopen((path + ".tmp").c_str(), "w");
-    if (file_)
-      std::fprintf(file_, "# step time dt active E_kin E_therm E_pot E_tot mass p_x p_y p_z\n");
+    if (file_) std::fprintf(file_, "# step time dt active E_kin E_therm E_pot E_tot mass p_x p_y p_z\n");
   }
   void write(const Totals& t) {
     if (!file_) return;

@@ -114,11 +114,16 @@ struct GizmoPart : PartCore {
 
 inline double primitive(const GizmoPart& p, int k) {
   switch (k) {
-    case 0: return p.rho;
-    case 1: return p.w.x;
-    case 2: return p.w.y;
-    case 3: return p.w.z;
-    default: return p.P;
+    case 0:
+      return p.rho;
+    case 1:
+      return p.w.x;
+    case 2:
+      return p.w.y;
+    case 3:
+      return p.w.z;
+    default:
+      return p.P;
   }
 }
 
@@ -144,8 +149,7 @@ inline Params read_params(ParameterFile& file) {
   else if (variant == "swift2019")
     p.hllc_variant = HllcVariant::swift2019;
   else
-    throw InputError(file.path() + ": Gizmo.hllc_variant must be toro or swift2019, not '" + variant +
-                                "'");
+    throw InputError(file.path() + ": Gizmo.hllc_variant must be toro or swift2019, not '" + variant + "'");
   return p;
 }
 
@@ -218,8 +222,7 @@ inline void gradient_reset(GizmoPart& p) {
 // fallback sum (phi_j - phi_i) grad_i W_i (V applied at the end).
 inline void gradient_pair(GizmoPart& pi, const GizmoPart& pj, const DensityPair& pair) {
   const bool matrix = well_behaved(pi);
-  const Vec3 weight = matrix ? (-pair.Wi.w) * pair.dx
-                             : (pair.r > 0 ? pair.Wi.dw_dr / pair.r : 0.0) * pair.dx;
+  const Vec3 weight = matrix ? (-pair.Wi.w) * pair.dx : (pair.r > 0 ? pair.Wi.dw_dr / pair.r : 0.0) * pair.dx;
   for (int k = 0; k < n_primitives; ++k) {
     const double phi_j = primitive(pj, k);
     pi.gradient[k] += (phi_j - primitive(pi, k)) * weight;

@@ -11,7 +11,8 @@ namespace gizmo {
 
 struct MfmPolicy {
   static constexpr std::string_view name = "gizmo-mfm";
-  static constexpr std::string_view description = "GIZMO meshless finite mass (Hopkins 2015), PVRS/HLLC middle-state flux";
+  static constexpr std::string_view description =
+      "GIZMO meshless finite mass (Hopkins 2015), PVRS/HLLC middle-state flux";
   static constexpr bool mass_flux = false;
   static Flux flux(const RiemannState& L, const RiemannState& R, const Vec3& n, const Vec3& v_f, const Params&) {
     return riemann_flux_mfm(L, R, n, v_f, hydro_gamma);

@@ -13,8 +13,7 @@ struct MfvPolicy {
   static constexpr std::string_view name = "gizmo-mfv";
   static constexpr std::string_view description = "GIZMO meshless finite volume (Hopkins 2015), HLLC flux";
   static constexpr bool mass_flux = true;
-  static Flux flux(const RiemannState& L, const RiemannState& R, const Vec3& n, const Vec3& v_f,
-                   const Params& params) {
+  static Flux flux(const RiemannState& L, const RiemannState& R, const Vec3& n, const Vec3& v_f, const Params& params) {
     return riemann_flux_mfv(L, R, n, v_f, hydro_gamma, params.hllc_variant);
   }
 };

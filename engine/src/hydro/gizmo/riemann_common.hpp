@@ -79,8 +79,7 @@ constexpr Flux deboost(Flux f, const Vec3& v_f) {
 
 /// SWIFT's riemann_is_vacuum: true if either side is vacuum (rho = 0) or the two states generate
 /// vacuum, 2 (a_L + a_R)/(gamma - 1) <= u_R - u_L (u = normal velocities, a = sound speeds).
-constexpr bool is_vacuum(double rhoL, double rhoR, double uL, double uR, double aL, double aR,
-                         double gamma) {
+constexpr bool is_vacuum(double rhoL, double rhoR, double uL, double uR, double aL, double aR, double gamma) {
   return !(rhoL > 0.0) || !(rhoR > 0.0) || 2.0 * (aL + aR) / (gamma - 1.0) <= uR - uL;
 }
 

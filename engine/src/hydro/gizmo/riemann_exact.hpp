@@ -27,8 +27,7 @@ class ExactRiemannSolver {
   /// tolerance `tol` (Toro's criterion 2|p_k - p_{k-1}|/(p_k + p_{k-1})), from Toro's adaptive
   /// initial guess. Vacuum (a side with rho <= 0, or 2(a_L + a_R)/(gamma - 1) <= u_R - u_L) is
   /// solved exactly without iteration; then p* = 0.
-  ExactRiemannSolver(const State1D& L, const State1D& R, double gamma, double tol = 1e-12,
-                     int max_iter = 100)
+  ExactRiemannSolver(const State1D& L, const State1D& R, double gamma, double tol = 1e-12, int max_iter = 100)
       : L_(L), R_(R), g_(gamma) {
     aL_ = sound_speed(L.rho, L.P, gamma);
     aR_ = sound_speed(R.rho, R.P, gamma);
@@ -76,7 +75,7 @@ class ExactRiemannSolver {
       return sample_vacuum(L_.rho, L_.u, L_.P, aL_, R_.rho, R_.u, R_.P, aR_, xi, g_);
     }
     const double g = g_;
-    if (xi <= u_star_) {  // left of the contact
+    if (xi <= u_star_) {     // left of the contact
       if (p_star_ > L_.P) {  // left shock
         if (xi <= shock_speed_left()) return {L_.rho, L_.u, L_.P, -1};
         return {rho_starL_, u_star_, p_star_, -1};
@@ -126,10 +125,9 @@ class ExactRiemannSolver {
     const double g = g_;
     const double pmin = std::min(L_.P, R_.P);
     const double pmax = std::max(L_.P, R_.P);
-    const double ppv = std::max(
-        0.0, 0.5 * (L_.P + R_.P) - 0.125 * (R_.u - L_.u) * (L_.rho + R_.rho) * (aL_ + aR_));
+    const double ppv = std::max(0.0, 0.5 * (L_.P + R_.P) - 0.125 * (R_.u - L_.u) * (L_.rho + R_.rho) * (aL_ + aR_));
     if (pmax <= 2.0 * pmin && pmin <= ppv && ppv <= pmax) return ppv;  // PVRS
-    if (ppv < pmin && pmin > 0.0) {  // two-rarefaction approximation
+    if (ppv < pmin && pmin > 0.0) {                                    // two-rarefaction approximation
       const double z = 0.5 * (g - 1.0) / g;
       const double num = aL_ + aR_ - 0.5 * (g - 1.0) * (R_.u - L_.u);
       const double den = aL_ / std::pow(L_.P, z) + aR_ / std::pow(R_.P, z);
@@ -172,10 +170,8 @@ class ExactRiemannSolver {
     pressure_function(R_, aR_, p, fR, dfR);
     u_star_ = 0.5 * (L_.u + R_.u) + 0.5 * (fR - fL);
     const double gr = (g - 1.0) / (g + 1.0);
-    rho_starL_ = p > L_.P ? L_.rho * (p + gr * L_.P) / (gr * p + L_.P)
-                          : L_.rho * std::pow(p / L_.P, 1.0 / g);
-    rho_starR_ = p > R_.P ? R_.rho * (p + gr * R_.P) / (gr * p + R_.P)
-                          : R_.rho * std::pow(p / R_.P, 1.0 / g);
+    rho_starL_ = p > L_.P ? L_.rho * (p + gr * L_.P) / (gr * p + L_.P) : L_.rho * std::pow(p / L_.P, 1.0 / g);
+    rho_starR_ = p > R_.P ? R_.rho * (p + gr * R_.P) / (gr * p + R_.P) : R_.rho * std::pow(p / R_.P, 1.0 / g);
   }
 
   State1D L_, R_;
@@ -191,8 +187,8 @@ class ExactRiemannSolver {
 /// (x/t = 0 in the face frame), its Euler flux, de-boosted with v_f. Same conventions as the GIZMO
 /// solvers (face-frame states, lab-frame flux per unit area from L to R); the tangential velocity
 /// is that of the side of the contact the face lies on.
-inline Flux exact_godunov_flux(const RiemannState& L, const RiemannState& R, const Vec3& n,
-                               const Vec3& v_f, double gamma) {
+inline Flux exact_godunov_flux(const RiemannState& L, const RiemannState& R, const Vec3& n, const Vec3& v_f,
+                               double gamma) {
   const double uL = dot(L.v, n);
   const double uR = dot(R.v, n);
   const ExactRiemannSolver rs({L.rho, uL, L.P}, {R.rho, uR, R.P}, gamma);

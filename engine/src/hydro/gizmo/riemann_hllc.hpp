@@ -32,8 +32,8 @@ struct WaveEstimates {
 };
 
 /// Wave estimates from the normal velocities and sound speeds of two non-vacuum states.
-inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R, double uL,
-                                    double uR, double aL, double aR, double gamma) {
+inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R, double uL, double uR, double aL,
+                                    double aR, double gamma) {
   WaveEstimates w;
   w.uL = uL;
   w.uR = uR;
@@ -63,17 +63,16 @@ inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R
 }
 
 /// Wave estimates of two face-frame states along n. Assumes they are not vacuum (is_vacuum false).
-inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R, const Vec3& n,
-                                    double gamma) {
-  return wave_estimates(L, R, dot(L.v, n), dot(R.v, n), sound_speed(L.rho, L.P, gamma),
-                        sound_speed(R.rho, R.P, gamma), gamma);
+inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R, const Vec3& n, double gamma) {
+  return wave_estimates(L, R, dot(L.v, n), dot(R.v, n), sound_speed(L.rho, L.P, gamma), sound_speed(R.rho, R.P, gamma),
+                        gamma);
 }
 
 /// GIZMO-MFM middle-state flux (PHYSICS §2.6; SWIFT riemann_solve_for_middle_state_flux).
 /// Lab-frame result: F_m = 0, F_p = p* n, F_E = p* (S* + v_f.n) -- the de-boost of the face-frame
 /// flux (0, p* n, p* S*). Vacuum (either density 0, or generated vacuum) gives a zero flux.
-inline Flux riemann_flux_mfm(const RiemannState& L, const RiemannState& R, const Vec3& n,
-                             const Vec3& v_f, double gamma) {
+inline Flux riemann_flux_mfm(const RiemannState& L, const RiemannState& R, const Vec3& n, const Vec3& v_f,
+                             double gamma) {
   const double uL = dot(L.v, n);
   const double uR = dot(R.v, n);
   const double aL = sound_speed(L.rho, L.P, gamma);
@@ -87,8 +86,8 @@ namespace detail {
 
 /// Face-frame HLLC flux from the side K (left or right) the face lies on: F_K, plus
 /// S_K (U*_K - U_K) if the K wave has crossed the face (`add_star`).
-inline Flux hllc_side_flux(const RiemannState& K, double uK, double SK, double Sstar,
-                           bool add_star, const Vec3& n, double gamma, HllcVariant variant) {
+inline Flux hllc_side_flux(const RiemannState& K, double uK, double SK, double Sstar, bool add_star, const Vec3& n,
+                           double gamma, HllcVariant variant) {
   const double rho_u = K.rho * uK;
   const double rho_e = K.P / (gamma - 1.0) + 0.5 * K.rho * norm2(K.v);  // total energy density
   Flux f{rho_u, rho_u * K.v + K.P * n, uK * (rho_e + K.P)};
@@ -123,8 +122,7 @@ inline Flux hllc_side_flux(const RiemannState& K, double uK, double SK, double S
 /// GIZMO-MFV HLLC flux (PHYSICS §2.7): Toro eq. 10.39 in the face frame with the wave estimates of
 /// §2.6, then de-boosted to the lab frame. Vacuum (either density 0, or generated vacuum) uses the
 /// exact vacuum solution sampled at the face.
-inline Flux riemann_flux_mfv(const RiemannState& L, const RiemannState& R, const Vec3& n,
-                             const Vec3& v_f, double gamma,
+inline Flux riemann_flux_mfv(const RiemannState& L, const RiemannState& R, const Vec3& n, const Vec3& v_f, double gamma,
                              HllcVariant variant = HllcVariant::toro) {
   const double uL = dot(L.v, n);
   const double uR = dot(R.v, n);
@@ -134,9 +132,8 @@ inline Flux riemann_flux_mfv(const RiemannState& L, const RiemannState& R, const
     return riemann_flux_vacuum(L, R, n, v_f, gamma);
   }
   const WaveEstimates w = wave_estimates(L, R, uL, uR, aL, aR, gamma);
-  const Flux f = w.Sstar >= 0.0
-                     ? detail::hllc_side_flux(L, uL, w.SL, w.Sstar, w.SL < 0.0, n, gamma, variant)
-                     : detail::hllc_side_flux(R, uR, w.SR, w.Sstar, w.SR > 0.0, n, gamma, variant);
+  const Flux f = w.Sstar >= 0.0 ? detail::hllc_side_flux(L, uL, w.SL, w.Sstar, w.SL < 0.0, n, gamma, variant)
+                                : detail::hllc_side_flux(R, uR, w.SR, w.Sstar, w.SR > 0.0, n, gamma, variant);
   return deboost(f, v_f);
 }
 

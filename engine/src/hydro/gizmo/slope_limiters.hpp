@@ -33,12 +33,10 @@ inline FaceBounds face_limiter_bounds(double phi_i, double phi_j) {
   constexpr double psi1 = 0.5;
   const double delta1 = psi1 * std::abs(phi_i - phi_j);
   const double phi_min = std::min(phi_i, phi_j), phi_max = std::max(phi_i, phi_j);
-  const double plus = same_sign(phi_max + delta1, phi_max)
-                          ? phi_max + delta1
-                          : phi_max / (1.0 + delta1 / (std::abs(phi_max) + FLT_MIN));
-  const double minus = same_sign(phi_min - delta1, phi_min)
-                           ? phi_min - delta1
-                           : phi_min / (1.0 + delta1 / (std::abs(phi_min) + FLT_MIN));
+  const double plus = same_sign(phi_max + delta1, phi_max) ? phi_max + delta1
+                                                           : phi_max / (1.0 + delta1 / (std::abs(phi_max) + FLT_MIN));
+  const double minus = same_sign(phi_min - delta1, phi_min) ? phi_min - delta1
+                                                            : phi_min / (1.0 + delta1 / (std::abs(phi_min) + FLT_MIN));
   return {minus, plus};
 }
 

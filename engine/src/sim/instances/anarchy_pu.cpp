@@ -1,4 +1,5 @@
 #include "hydro/anarchy_pu.hpp"
+
 #include "sim/run_typed.hpp"
 
 namespace arena {

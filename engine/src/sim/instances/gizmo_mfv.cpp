@@ -1,4 +1,5 @@
 #include "hydro/gizmo/gizmo_mfv.hpp"
+
 #include "sim/run_typed.hpp"
 
 namespace arena {

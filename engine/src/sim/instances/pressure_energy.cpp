@@ -1,4 +1,5 @@
 #include "hydro/pressure_energy.hpp"
+
 #include "sim/run_typed.hpp"
 
 namespace arena {
