@@ -1,0 +1,22 @@
+# SPH Arena study pipeline (Snakemake 7). Stages, one file each under pipelines/:
+#   build -> glass -> ics -> run -> score -> report        (docs: pipelines/README.md)
+#
+#   snakemake --cores 2                                 # the default study (configs/study.yaml)
+#   snakemake --cores 2 --configfile configs/tiny.yaml  # another study
+#   snakemake -n --configfile configs/full.yaml         # the plan only
+#
+# Outputs: results/<study>/ (report/index.html, report.pdf, scores.csv), logs/<study>/.
+
+include: "pipelines/common.smk"
+include: "pipelines/build.smk"
+include: "pipelines/glass.smk"
+include: "pipelines/ics.smk"
+include: "pipelines/run.smk"
+include: "pipelines/score.smk"
+include: "pipelines/report.smk"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

@@ -1,0 +1,308 @@
+# Shared helpers of the study pipeline: the configuration, the list of runs, paths, the engine stamp.
+#
+# Everything here runs when Snakemake parses the workflow (also for `snakemake -n`). The only side
+# effect is the engine version stamp (see `refresh_engine_stamp`).
+
+import hashlib
+import os
+import subprocess
+from pathlib import Path
+
+import yaml
+
+# The repository (where the Snakefile lives); results/ and logs/ go to the working directory
+# (the repository by default, or `snakemake --directory DIR`).
+ROOT = Path(workflow.basedir).resolve()
+
+TEST_NAMES = ("sedov", "gresho", "sod", "evrard")
+BASE = "base"  # the variant wildcard of an unscanned run
+
+DEFAULTS = {
+    "study": "study",
+    "schemes": "available",
+    "kernels": ["wendland-c2"],
+    "eta": 1.2348,
+    "threads": 2,
+    "tests": {},
+    "glass": {"mode": "fast", "damping_crossings": None, "end_crossings": None,
+              "jitter": 0.001, "seed": 0},
+    "evrard_reference": {"shells": 16000},
+    "score": {"sod_variant": "exact", "gresho_radius": "cylindrical"},
+    "report": {"title": "SPH Arena study", "muted": []},
+    "engine": {"build": True, "binary": "build/bin/arena", "stamp": "version"},
+    "scheme_dir": "configs/schemes",
+    "scan": [],
+}
+
+
+def _merge(base, over):
+    """Recursive dict merge: values of ``over`` win; returns a new dict."""
+    out = dict(base)
+    for key, value in (over or {}).items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def as_bool(value):
+    """A config flag: `--config` passes strings ("false", "no", "0" are false)."""
+    if isinstance(value, str):
+        return value.strip().lower() not in ("false", "no", "0", "off", "")
+    return bool(value)
+
+
+def _repo_path(path):
+    """``path`` as given if absolute, else relative to the repository."""
+    p = Path(str(path))
+    return p if p.is_absolute() else ROOT / p
+
+
+# Without --configfile the default study; `--config key=value` alone still starts from it.
+if "tests" not in config:
+    with open(ROOT / "configs" / "study.yaml", encoding="utf-8") as handle:
+        _given = dict(config)
+        config.clear()
+        config.update(_merge(yaml.safe_load(handle), _given))
+CFG = _merge(DEFAULTS, config)
+
+STUDY = str(CFG["study"])
+R = f"results/{STUDY}"            # every output of this study
+LOGS = f"logs/{STUDY}"
+BENCH = f"{R}/benchmarks"
+ARENA = str(_repo_path(CFG["engine"]["binary"]))
+SCHEME_DIR = _repo_path(CFG["scheme_dir"])
+ENGINE_STAMP = "results/engine.version"   # shared by every study: one binary
+THREADS = int(CFG["threads"])
+PY = f"PYTHONPATH={ROOT} /usr/bin/python3"
+TOOLS = f"{PY} {ROOT}/pipelines/tools.py"
+CONFIG_FILES = [str(Path(f).resolve()) for f in (workflow.overwrite_configfiles or [])] or [
+    str(ROOT / "configs" / "study.yaml")]
+
+wildcard_constraints:
+    test="|".join(TEST_NAMES),
+    scheme="[a-z0-9-]+",
+    kernel="[a-z0-9-]+",
+    n="[0-9]+",
+    variant="[^/]+",
+
+
+# ---------------------------------------------------------------------------------------------
+# The engine version stamp.
+#
+# Rules depend on results/engine.version, never on the binary (which would rerun everything on
+# every rebuild). The stamp holds `arena --version` and `arena list` (engine.stamp: version) and,
+# with engine.stamp: hash, the SHA-256 of the binary. It is rewritten only when that text changes,
+# so its mtime moves only when the engine changes. It is refreshed here, when the workflow is
+# parsed, from the binary that exists at that moment; the `engine_version` rule writes it only when
+# it is missing (fresh checkout: build first). Consequence: when the `build` rule rebuilds the
+# engine during an invocation, runs of *that* invocation are not replanned; the next invocation
+# (or `snakemake -n`) sees the new stamp and reruns what depends on it.
+# ---------------------------------------------------------------------------------------------
+def engine_stamp_text(binary=ARENA, mode=None):
+    """The stamp text of ``binary``; None if it does not run."""
+    mode = mode or CFG["engine"].get("stamp", "version")
+    try:
+        version = subprocess.run([binary, "--version"], capture_output=True, text=True,
+                                 timeout=30, check=True).stdout.strip()
+        listing = subprocess.run([binary, "list"], capture_output=True, text=True,
+                                 timeout=30, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    text = f"{version}\n{listing}\n"
+    if mode == "hash":
+        text += "sha256 " + hashlib.sha256(Path(binary).read_bytes()).hexdigest() + "\n"
+    return text
+
+
+def refresh_engine_stamp():
+    """Rewrite ENGINE_STAMP if the binary's stamp text differs from it; return the text."""
+    text = engine_stamp_text()
+    if text is None:
+        return None
+    stamp = Path(ENGINE_STAMP)
+    if not stamp.exists() or stamp.read_text(encoding="utf-8") != text:
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        tmp = stamp.with_suffix(".tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, stamp)
+    return text
+
+
+ENGINE_TEXT = refresh_engine_stamp()
+
+
+def available_schemes():
+    """Schemes of `arena list` (in its order), else the scheme files in SCHEME_DIR."""
+    if ENGINE_TEXT:
+        lines = ENGINE_TEXT.splitlines()
+        out, inside = [], False
+        for line in lines:
+            if line.strip().startswith("schemes:"):
+                inside = True
+                continue
+            if line.strip().endswith(":") and not line.startswith(" "):
+                inside = False
+            if inside and line.startswith(" ") and line.split():
+                out.append(line.split()[0])
+        if out:
+            return out
+    return sorted(p.stem for p in SCHEME_DIR.glob("*.yaml"))
+
+
+def _scheme_list(value):
+    return available_schemes() if value in (None, "available", "all") else [str(s) for s in value]
+
+
+SCHEMES = _scheme_list(CFG["schemes"])
+KERNELS = [str(k) for k in CFG["kernels"]]
+TESTS = {t: spec for t, spec in (CFG["tests"] or {}).items() if spec}
+for _t in TESTS:
+    if _t not in TEST_NAMES:
+        raise ValueError(f"unknown test {_t!r} in the config (known: {TEST_NAMES})")
+
+
+def fiducial(test):
+    """Fiducial resolution label of ``test`` (config `fiducial`, else its largest n)."""
+    spec = TESTS[test]
+    return int(spec.get("fiducial") or max(spec["n"]))
+
+
+# ---------------------------------------------------------------------------------------------
+# Runs: (test, scheme, kernel, n, variant). Base runs from `tests`, scan runs from `scan`.
+# ---------------------------------------------------------------------------------------------
+def _fmt_value(value):
+    """Readable, round-trippable text of a scanned value (YAML scalar)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+def _scans():
+    scans = CFG.get("scan") or []
+    return [scans] if isinstance(scans, dict) else list(scans)
+
+
+SCANS = []
+for _s in _scans():
+    SCANS.append({
+        "parameter": str(_s["parameter"]),
+        "values": [_fmt_value(v) for v in _s["values"]],
+        "tests": [str(t) for t in (_s.get("tests") or list(TESTS))],
+        "schemes": _scheme_list(_s.get("schemes")),
+        "kernels": [str(k) for k in (_s.get("kernels") or KERNELS)],
+        "n": [int(x) for x in (_s.get("n") or [])],
+    })
+
+
+def variant_name(parameter, value):
+    """The variant wildcard (and label suffix) of a scanned run: 'Section.key=value'."""
+    return f"{parameter}={value}"
+
+
+RUNS = []  # dicts: test, scheme, kernel, n, variant
+for _t, _spec in TESTS.items():
+    for _scheme in SCHEMES:
+        for _kernel in KERNELS:
+            for _n in _spec["n"]:
+                RUNS.append(dict(test=_t, scheme=_scheme, kernel=_kernel, n=int(_n), variant=BASE))
+for _s in SCANS:
+    for _t in _s["tests"]:
+        for _scheme in _s["schemes"]:
+            for _kernel in _s["kernels"]:
+                for _n in (_s["n"] or [fiducial(_t)]):
+                    for _v in _s["values"]:
+                        RUNS.append(dict(test=_t, scheme=_scheme, kernel=_kernel, n=int(_n),
+                                         variant=variant_name(_s["parameter"], _v)))
+
+
+def run_label(r):
+    """Readable run label, e.g. 'sedov/pu/wendland-c2/n16' or '.../SPH.resolution_eta=1.3'."""
+    base = f"{r['test']}/{r['scheme']}/{r['kernel']}/n{r['n']}"
+    return base if r["variant"] == BASE else f"{base}/{r['variant']}"
+
+
+def glass_sizes(test, n):
+    """Glass sizes an IC of ``test`` at label ``n`` needs (Sod: 2n and n; Evrard: none)."""
+    if test == "evrard":
+        return []
+    if test == "sod":
+        return [2 * int(n), int(n)]
+    return [int(n)]
+
+
+GLASSES = sorted({(r["scheme"], r["kernel"], g) for r in RUNS for g in glass_sizes(r["test"], r["n"])},
+                 key=lambda x: (SCHEMES.index(x[0]) if x[0] in SCHEMES else 99, x[1], x[2]))
+GRID_SIZES = sorted({g for _, _, g in GLASSES})
+
+
+# ---------------------------------------------------------------------------------------------
+# Paths (one place; the rules use these).
+# ---------------------------------------------------------------------------------------------
+def grid_file(n):
+    return f"{R}/grid/grid_{n}.hdf5"
+
+
+def glass_dir(scheme, kernel, n):
+    return f"{R}/glass/{scheme}/{kernel}/n{n}"
+
+
+def glass_file(scheme, kernel, n):
+    return f"{R}/glass/{scheme}/{kernel}/glass_{n}.hdf5"
+
+
+def ic_dir(test, scheme, kernel, n):
+    return f"{R}/ics/{test}/{scheme}/{kernel}/n{n}"
+
+
+def run_dir(test, scheme, kernel, n, variant):
+    return f"{R}/runs/{test}/{scheme}/{kernel}/n{n}/{variant}"
+
+
+def score_file(test, scheme, kernel, n, variant):
+    return f"{R}/scores/{test}/{scheme}/{kernel}/n{n}/{variant}.json"
+
+
+def evrard_reference_file():
+    return f"results/reference/evrard_{int(CFG['evrard_reference']['shells'])}.txt"
+
+
+def scheme_file(scheme):
+    """The fixed-parameter file of ``scheme`` (may not exist: then no fixed parameters)."""
+    return str(SCHEME_DIR / f"{scheme}.yaml")
+
+
+def scheme_inputs(wildcards):
+    """Rule input: the scheme's parameter file if it exists."""
+    path = scheme_file(wildcards.scheme)
+    return [path] if Path(path).exists() else []
+
+
+def _flatten(prefix, node, out):
+    for key, value in node.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict):
+            _flatten(name, value, out)
+        else:
+            out.append((name, value))
+
+
+def scheme_sets(scheme):
+    """`--set Section.key=value ...` for the fixed parameters of ``scheme``."""
+    path = Path(scheme_file(scheme))
+    if not path.exists():
+        return ""
+    pairs = []
+    _flatten("", yaml.safe_load(path.read_text(encoding="utf-8")) or {}, pairs)
+    return " ".join(f"--set '{k}={_fmt_value(v)}'" for k, v in pairs)
+
+
+def engine_inputs():
+    """Inputs every engine-running rule takes: the stamp, and the binary (ancient: order only)."""
+    return {"stamp": ENGINE_STAMP, "binary": ancient(ARENA)}
+
+
+def all_targets():
+    """What `rule all` asks for: the report, the scores CSV."""
+    return [f"{R}/report/index.html", f"{R}/report/report.pdf", f"{R}/scores.csv"]

@@ -1,0 +1,40 @@
+# Stage "run": one engine run per (test, scheme, kernel, n, variant).
+#
+# Timing fairness: `threads:` is the run's OpenMP thread count, and Snakemake never schedules more
+# threads than --cores, so with `--cores 2` and threads: 2 exactly one engine run executes at a
+# time and no timed run shares a core with another job. (With threads: 1, two single-thread jobs
+# may run side by side, each on its own core.) The report states the thread count of every run
+# (from run_summary.json) and the CPU model (from /proc/cpuinfo).
+#
+# Failed runs: exit 2 (numerical failure, run_summary status "failed") and crashes still produce
+# run_summary.json (a crash gets one written by pipelines/tools.py) and the rule succeeds, so the
+# report shows them as failed. Exit 1 (bad input) fails the rule: that is a pipeline bug.
+
+
+def run_sets(w):
+    """`--set` options of a run: the scheme's fixed parameters, then the scanned parameter."""
+    sets = scheme_sets(w.scheme)
+    if w.variant != BASE:
+        sets += f" --set '{w.variant}'"
+    return sets
+
+
+rule run:
+    input:
+        unpack(lambda w: engine_inputs()),
+        params=f"{R}/ics/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/params.yml",
+        ic=f"{R}/ics/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/ic.hdf5",
+        scheme=scheme_inputs,
+    output:
+        summary=f"{R}/runs/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}/run_summary.json",
+    log:
+        f"{LOGS}/runs/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.log",
+    benchmark:
+        f"{BENCH}/runs/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.tsv"
+    threads: THREADS
+    params:
+        sets=run_sets,
+        rundir=lambda w: run_dir(w.test, w.scheme, w.kernel, w.n, w.variant),
+    shell:
+        "{TOOLS} run-engine --arena {input.binary} --params {input.params} --threads {threads} "
+        "--out-dir {params.rundir} {params.sets} > {log} 2>&1"

@@ -1,0 +1,48 @@
+# Stage "score": one JSON record per run (analysis score), extended by the pipeline with the run's
+# label, variant, status and failure reason. A failed run gets a record with status "failed" and no
+# L1 values. Then the study's scores CSV (one row per run).
+
+
+def score_inputs(w):
+    out = {"summary": f"{R}/runs/{w.test}/{w.scheme}/{w.kernel}/n{w.n}/{w.variant}/run_summary.json"}
+    if w.test == "evrard":
+        out["reference"] = evrard_reference_file()
+    return out
+
+
+def score_label(w):
+    return run_label(dict(test=w.test, scheme=w.scheme, kernel=w.kernel, n=w.n, variant=w.variant))
+
+
+rule score:
+    input:
+        unpack(score_inputs),
+    output:
+        score_file("{test}", "{scheme}", "{kernel}", "{n}", "{variant}"),
+    log:
+        f"{LOGS}/scores/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.log",
+    benchmark:
+        f"{BENCH}/scores/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.tsv"
+    params:
+        reference=lambda w, input: f"--reference {input.reference}" if w.test == "evrard" else "",
+        label=score_label,
+        options=f"--sod-variant {CFG['score']['sod_variant']} "
+                f"--gresho-radius {CFG['score']['gresho_radius']}",
+    shell:
+        "{TOOLS} score --test {wildcards.test} --summary {input.summary} {params.reference} "
+        "--n {wildcards.n} --scheme {wildcards.scheme} --kernel {wildcards.kernel} "
+        "--variant '{wildcards.variant}' --label '{params.label}' {params.options} "
+        "--out {output} > {log} 2>&1"
+
+
+rule scores_csv:
+    input:
+        [score_file(r["test"], r["scheme"], r["kernel"], r["n"], r["variant"]) for r in RUNS],
+    output:
+        f"{R}/scores.csv",
+    log:
+        f"{LOGS}/scores_csv.log",
+    benchmark:
+        f"{BENCH}/scores_csv.tsv"
+    shell:
+        "{TOOLS} scores-csv --records {input} --out {output} > {log} 2>&1"

@@ -1,0 +1,310 @@
+"""Small command-line helpers the Snakemake rules call (``/usr/bin/python3 pipelines/tools.py CMD``).
+
+They glue the stages together and keep failure handling out of shell one-liners:
+
+- ``engine-stamp``: write the engine version stamp (only if its text changed).
+- ``run-engine``: ``arena run`` into a run directory; a numerical failure (exit 2) or a crash
+  still leaves a ``run_summary.json`` (status "failed") and exits 0, so the report can show it.
+- ``final-snapshot``: print the path of a run's last snapshot.
+- ``score``: ``analysis score`` for a good run, a "failed" record for a failed one, plus the
+  pipeline's fields (label, variant, scan parameter and value, status, reason, threads).
+- ``scores-csv``: the study's one-row-per-run scores CSV.
+- ``profile`` / ``convergence``: the analysis figures from the runs that succeeded (a placeholder
+  figure if none did).
+
+Run from anywhere; the repository root must be on PYTHONPATH (the rules set it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+PYTHON = "/usr/bin/python3"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _write_atomic(path: str | Path, text: str) -> None:
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(f".{target.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, target)
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    return env
+
+
+# ------------------------------------------------------------------------------ engine-stamp
+def stamp_text(arena: str, mode: str) -> str:
+    """`arena --version` + `arena list` (+ the binary's SHA-256 for mode 'hash')."""
+    version = subprocess.run([arena, "--version"], capture_output=True, text=True, check=True)
+    listing = subprocess.run([arena, "list"], capture_output=True, text=True, check=True)
+    text = f"{version.stdout.strip()}\n{listing.stdout.strip()}\n"
+    if mode == "hash":
+        text += "sha256 " + hashlib.sha256(Path(arena).read_bytes()).hexdigest() + "\n"
+    return text
+
+
+def cmd_engine_stamp(args: argparse.Namespace) -> int:
+    text = stamp_text(args.arena, args.mode)
+    out = Path(args.out)
+    if out.exists() and out.read_text(encoding="utf-8") == text:
+        print(f"engine-stamp: {out} unchanged")
+        return 0
+    _write_atomic(out, text)
+    print(f"engine-stamp: wrote {out}")
+    return 0
+
+
+# ------------------------------------------------------------------------------ run-engine
+def cmd_run_engine(args: argparse.Namespace) -> int:
+    """Run the engine with output_dir = the run directory; exit 0 for failed runs (see module doc)."""
+    run_dir = Path(args.out_dir).resolve()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for old in list(run_dir.glob("*.hdf5")) + [run_dir / "run_summary.json", run_dir / "statistics.txt"]:
+        if old.exists() and old.resolve() != Path(args.params).resolve():
+            old.unlink()
+    cmd = [args.arena, "run", args.params, "--threads", str(args.threads), "--quiet",
+           "--set", f"Snapshots.output_dir={run_dir}"]
+    for s in args.set or []:
+        cmd += ["--set", s]
+    print("run-engine:", " ".join(cmd), flush=True)
+    proc = subprocess.run(cmd)
+    summary = run_dir / "run_summary.json"
+    print(f"run-engine: exit code {proc.returncode}", flush=True)
+    if proc.returncode == 0:
+        return 0
+    if proc.returncode == 1 or args.strict:
+        return proc.returncode or 1
+    if not summary.exists():  # a crash: record it so that the report can show the run as failed
+        _write_atomic(summary, json.dumps({
+            "status": "failed", "reason": f"engine exited with code {proc.returncode} "
+            "without a run summary", "threads": args.threads, "snapshots": [],
+            "wall_seconds": None, "steps": None, "particle_updates": None}, indent=2) + "\n")
+    return 0
+
+
+# ------------------------------------------------------------------------------ final-snapshot
+def load_summary(path: str | Path) -> dict[str, Any]:
+    return json.loads(Path(path).read_text(encoding="utf-8"))
+
+
+def final_snapshot(summary_path: str | Path) -> Path | None:
+    """The last snapshot of a successful run (None if the run failed or wrote none)."""
+    summary = load_summary(summary_path)
+    snaps = summary.get("snapshots") or []
+    if summary.get("status") != "ok" or not snaps:
+        return None
+    path = Path(summary_path).parent / snaps[-1]
+    return path if path.exists() else None
+
+
+def cmd_final_snapshot(args: argparse.Namespace) -> int:
+    snap = final_snapshot(args.summary)
+    if snap is None:
+        print(f"final-snapshot: {args.summary}: the run failed or wrote no snapshot", file=sys.stderr)
+        return 1 if args.require else 0
+    print(snap)
+    return 0
+
+
+# ------------------------------------------------------------------------------ score
+def cmd_score(args: argparse.Namespace) -> int:
+    summary = load_summary(args.summary)
+    snap = final_snapshot(args.summary)
+    scan_parameter, scan_value = (args.variant.split("=", 1) if "=" in args.variant else (None, None))
+    extra = {"label": args.label, "variant": args.variant, "scan_parameter": scan_parameter,
+             "scan_value": scan_value, "reason": summary.get("reason") or "",
+             "run_summary": args.summary}
+    if snap is not None:
+        tmp = Path(args.out).with_name(f".{Path(args.out).name}.score.json")
+        cmd = [PYTHON, "-m", "analysis", "score", "--test", args.test, "--snapshot", str(snap),
+               "--summary", args.summary, "--n", str(args.n), "--sod-variant", args.sod_variant,
+               "--gresho-radius", args.gresho_radius, "--out", str(tmp)]
+        if args.reference:
+            cmd += ["--reference", args.reference]
+        print("score:", " ".join(cmd), flush=True)
+        proc = subprocess.run(cmd, env=_env())
+        if proc.returncode != 0:
+            return proc.returncode
+        record = json.loads(tmp.read_text(encoding="utf-8"))
+        tmp.unlink()
+        record.setdefault("status", "ok")
+    else:
+        record = {
+            "test": args.test, "scheme": summary.get("scheme") or args.scheme,
+            "kernel": summary.get("kernel") or args.kernel, "n": args.n, "l1": {},
+            "wall_seconds": summary.get("wall_seconds"), "steps": summary.get("steps"),
+            "particle_updates": summary.get("particle_updates"),
+            "num_particles": summary.get("num_particles"), "threads": summary.get("threads"),
+            "time": summary.get("time_reached"), "status": "failed",
+        }
+        if summary.get("status") == "ok":
+            extra["reason"] = "no final snapshot"
+        print(f"score: {args.label} failed: {extra['reason']}")
+    record.update(extra)
+    # The engine id (the wildcard): the snapshot's /HydroScheme "Scheme" is the long description.
+    if record.get("scheme") and record["scheme"] != args.scheme:
+        record["scheme_description"] = record["scheme"]
+    record["scheme"] = args.scheme
+    record["kernel"] = args.kernel
+    _write_atomic(args.out, json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
+    return 0
+
+
+# ------------------------------------------------------------------------------ scores-csv
+def cmd_scores_csv(args: argparse.Namespace) -> int:
+    from analysis.report import load_records, write_scores_csv
+
+    records = load_records(args.records)
+    write_scores_csv(args.out, records)
+    print(f"scores-csv: {len(records)} runs -> {args.out}")
+    return 0
+
+
+# ------------------------------------------------------------------------------ figures
+def placeholder_figure(prefix: str, text: str) -> None:
+    """PREFIX.png and PREFIX.pdf with a line of text (when there is nothing to plot)."""
+    from analysis.plots import style
+    import matplotlib.pyplot as plt
+
+    style.apply_style()
+    fig, ax = plt.subplots(figsize=(style.COLUMN_WIDTH, 1.2))
+    ax.axis("off")
+    ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True)
+    style.save(fig, prefix)
+
+
+def _display_name(scheme: str) -> str:
+    from analysis.plots import style
+
+    return style.scheme_label(scheme)
+
+
+def cmd_profile(args: argparse.Namespace) -> int:
+    snaps, labels, failed = [], [], []
+    for path in args.summaries:
+        snap = final_snapshot(path)
+        scheme = load_summary(path).get("scheme") or Path(path).parents[3].name
+        if args.schemes and len(args.schemes) == len(args.summaries):
+            scheme = args.schemes[args.summaries.index(path)]
+        if snap is None:
+            failed.append(scheme)
+        else:
+            snaps.append(str(snap))
+            labels.append(_display_name(scheme))
+    if not snaps:
+        placeholder_figure(args.out, f"{args.test}: every run failed ({', '.join(failed)})")
+        return 0
+    cmd = [PYTHON, "-m", "analysis", "plot-profile", "--test", args.test, "--snapshots", *snaps,
+           "--labels", *labels, "--out", args.out, "--sod-variant", args.sod_variant, "--gresho-radius", args.gresho_radius]
+    if args.reference:
+        cmd += ["--reference", args.reference]
+    print("profile:", " ".join(cmd), "(failed: %s)" % (", ".join(failed) or "none"), flush=True)
+    return subprocess.run(cmd, env=_env()).returncode
+
+
+def cmd_convergence(args: argparse.Namespace) -> int:
+    good = []
+    for path in args.records:
+        record = json.loads(Path(path).read_text(encoding="utf-8"))
+        if record.get("status") == "ok" and any(v is not None for v in (record.get("l1") or {}).values()):
+            good.append(path)
+    if not good:
+        placeholder_figure(args.out, f"{args.test}: no successful run to plot")
+        return 0
+    cmd = [PYTHON, "-m", "analysis", "plot-convergence", "--scores", *good, "--test", args.test,
+           "--kernel", args.kernel, "--out", args.out]
+    if args.fiducial:
+        cmd += ["--fiducial", str(args.fiducial)]
+    if args.muted:
+        cmd += ["--muted", *args.muted]
+    print("convergence:", " ".join(cmd), flush=True)
+    return subprocess.run(cmd, env=_env()).returncode
+
+
+# ------------------------------------------------------------------------------ CLI
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pipelines/tools.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("engine-stamp")
+    p.add_argument("--arena", required=True)
+    p.add_argument("--mode", choices=("version", "hash"), default="version")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_engine_stamp)
+
+    p = sub.add_parser("run-engine")
+    p.add_argument("--arena", required=True)
+    p.add_argument("--params", required=True)
+    p.add_argument("--threads", type=int, required=True)
+    p.add_argument("--out-dir", required=True)
+    p.add_argument("--set", action="append", help="Section.key=value (repeatable)")
+    p.add_argument("--strict", action="store_true", help="any failure fails (glass runs)")
+    p.set_defaults(func=cmd_run_engine)
+
+    p = sub.add_parser("final-snapshot")
+    p.add_argument("--summary", required=True)
+    p.add_argument("--run-dir")
+    p.add_argument("--require", action="store_true")
+    p.set_defaults(func=cmd_final_snapshot)
+
+    p = sub.add_parser("score")
+    p.add_argument("--test", required=True)
+    p.add_argument("--summary", required=True)
+    p.add_argument("--reference")
+    p.add_argument("--n", type=int, required=True)
+    p.add_argument("--scheme", required=True)
+    p.add_argument("--kernel", required=True)
+    p.add_argument("--variant", required=True)
+    p.add_argument("--label", required=True)
+    p.add_argument("--sod-variant", default="exact")
+    p.add_argument("--gresho-radius", default="cylindrical")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_score)
+
+    p = sub.add_parser("scores-csv")
+    p.add_argument("--records", nargs="+", required=True)
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_scores_csv)
+
+    p = sub.add_parser("profile")
+    p.add_argument("--test", required=True)
+    p.add_argument("--summaries", nargs="+", required=True)
+    p.add_argument("--schemes", nargs="*", help="scheme id of each summary (panel labels)")
+    p.add_argument("--reference")
+    p.add_argument("--sod-variant", default="exact")
+    p.add_argument("--gresho-radius", default="cylindrical")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_profile)
+
+    p = sub.add_parser("convergence")
+    p.add_argument("--test", required=True)
+    p.add_argument("--kernel", required=True)
+    p.add_argument("--records", nargs="+", required=True)
+    p.add_argument("--fiducial", type=int)
+    p.add_argument("--muted", nargs="*", default=[])
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_convergence)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    sys.exit(main())
