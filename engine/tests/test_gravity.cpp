@@ -439,9 +439,9 @@ void check_relative_accuracy(const Particles& p, const std::vector<std::size_t>&
   EXPECT_LT(e_tree, 1e-3);
   EXPECT_LT(e_exact, 1e-3);
   EXPECT_LT(n_rel, n_geo);  // and cheaper than the geometric default
-  RecordProperty("rms_relative_error_tree_aold", std::to_string(e_tree));
-  RecordProperty("rms_relative_error_exact_aold", std::to_string(e_exact));
-  RecordProperty("interactions_relative_over_geometric",
+  ::testing::Test::RecordProperty("rms_relative_error_tree_aold", std::to_string(e_tree));
+  ::testing::Test::RecordProperty("rms_relative_error_exact_aold", std::to_string(e_exact));
+  ::testing::Test::RecordProperty("interactions_relative_over_geometric",
                  std::to_string(double(n_rel) / double(n_geo)));
 }
 

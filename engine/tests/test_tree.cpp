@@ -49,8 +49,7 @@ std::set<std::uint32_t> from_tree(const Cloud& c, const NeighbourTree& tree, std
   for (const auto& hit : hits)
     for (auto j = hit.begin; j < hit.end; ++j) {
       if (j == i) continue;
-      Vec3 dx = c.x[i] - (c.x[j] + hit.shift);
-      if (hit.needs_nearest_image) dx = c.box.nearest(dx);
+      const Vec3 dx = hit.needs_nearest_image ? c.box.nearest(c.x[i] - c.x[j]) : c.x[i] - (c.x[j] + hit.shift);
       const double reach = kind == WalkKind::gather ? c.H[i] : std::max(c.H[i], c.H[j]);
       if (norm2(dx) < reach * reach) found.insert(j);
     }

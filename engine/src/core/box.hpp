@@ -10,10 +10,15 @@ struct Box {
   Vec3 size{1, 1, 1};
   bool periodic = true;
 
-  // Nearest periodic image of a separation vector (identity in an open box).
+  // Nearest periodic image of the separation of two positions inside the box (identity in an
+  // open box).
   Vec3 nearest(Vec3 dx) const {
     if (!periodic) return dx;
-    for (int a = 0; a < 3; ++a) dx[a] -= size[a] * std::nearbyint(dx[a] / size[a]);
+    for (int a = 0; a < 3; ++a) {
+      // Positions lie in [0, L): one conditional shift per axis suffices (cheaper than rounding).
+      if (dx[a] > 0.5 * size[a]) dx[a] -= size[a];
+      else if (dx[a] < -0.5 * size[a]) dx[a] += size[a];
+    }
     return dx;
   }
   // Wraps a position into [0, size) in a periodic box; returns true if it moved.

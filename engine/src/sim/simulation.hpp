@@ -207,9 +207,8 @@ class Simulation {
 
   // Separation x_i - x_j for a particle of a hit leaf (nearest image).
   Vec3 separation(const Vec3& xi, const Part& pj, const LeafHit& hit) const {
-    Vec3 dx = xi - (pj.x + hit.shift);
-    if (hit.needs_nearest_image) dx = box_.nearest(dx);
-    return dx;
+    if (hit.needs_nearest_image) return box_.nearest(xi - pj.x);
+    return xi - (pj.x + hit.shift);
   }
 
   // All j != i within `radius` of particle i among the hit leaves.
