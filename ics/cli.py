@@ -69,6 +69,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fast mode: damping time in spacing crossing times")
     p.add_argument("--end-crossings", type=float, default=glass.FAST_END_CROSSINGS,
                    help="fast mode: end time in spacing crossing times")
+    p.add_argument("--quench-damping-crossings", type=float,
+                   default=glass.FAST_QUENCH_DAMPING_CROSSINGS,
+                   help="fast mode: damping time of the final quench in crossing times (0: none)")
+    p.add_argument("--quench-crossings", type=float, default=glass.FAST_QUENCH_CROSSINGS,
+                   help="fast mode: length of the final quench (before the end) in crossing times")
     _add_engine_options(p, out_ic=False)
 
     p = sub.add_parser("glass-extract", help="glass file from a relaxed snapshot")
@@ -133,7 +138,9 @@ def run(args: argparse.Namespace) -> None:
                                     mode=args.mode, scheme=args.scheme, kernel=args.kernel,
                                     output_dir=args.output_dir,
                                     damping_crossings=args.damping_crossings,
-                                    end_crossings=args.end_crossings)
+                                    end_crossings=args.end_crossings,
+                                    quench_damping_crossings=args.quench_damping_crossings,
+                                    quench_crossings=args.quench_crossings)
         params["SPH"]["resolution_eta"] = float(args.eta)
         write_params(args.out_params, params, f"glass relaxation ({args.mode}) of {args.grid}")
     elif cmd == "glass-extract":

@@ -3,11 +3,15 @@
 Two relaxation modes:
 - faithful: PHYSICS.md 5.1 exactly (t_end = 100, dt_max = 1e-2, C_CFL = 0.1, eta = 1.2348,
   no limiter, periodic), kinetic energy recorded in statistics.txt.
-- fast: the same dynamics with velocity damping v *= exp(-dt/tau) each kick
-  (engine key Relaxation.damping_time = tau), and a shorter end time. tau and t_end are
-  given in units of the sound-crossing time of one particle spacing, t_x = dx / c_s with
-  dx = N^(-1/3) and c_s = sqrt(gamma P / rho) of the glass gas; t_end is capped at
-  t_end(faithful)/10 (this cap only acts for N <= 8, where dt_max sets the step).
+- fast: the same dynamics with a two-stage velocity damping v *= exp(-dt/tau) each kick
+  and a shorter end time: a long tau_1 (engine key Relaxation.damping_time) lets the lattice
+  instability grow and the particles wander off the lattice, then, for the last stretch of
+  the run, a short tau_2 (Relaxation.quench_damping_time, from Relaxation.quench_start_time)
+  quenches the remaining motion. Times are given in units of the sound-crossing time of one
+  particle spacing, t_x = dx / c_s with dx = N^(-1/3) and c_s = sqrt(gamma P / rho) of the
+  glass gas; t_end is capped at t_end(faithful)/10 (with the default end time the cap acts
+  for N < 16, where dt_max sets the step); the quench covers the last quench-crossings t_x
+  before t_end.
 """
 from __future__ import annotations
 
@@ -25,9 +29,12 @@ GLASS_DT_MAX = 1e-2
 GLASS_DT_MIN = 1e-8
 FAITHFUL_STATS_DT = 0.1
 
-#: Fast mode, in units of the spacing crossing time t_x (measured, see ics/README.md).
-FAST_DAMPING_CROSSINGS = 10.0
-FAST_END_CROSSINGS = 150.0
+#: Fast mode, in units of the spacing crossing time t_x (measured, see ics/README.md):
+#: tau_1 (from t = 0), tau_2 (the quench; 0 = none) and the quench length (before t_end).
+FAST_DAMPING_CROSSINGS = 60.0
+FAST_QUENCH_DAMPING_CROSSINGS = 0.5
+FAST_QUENCH_CROSSINGS = 40.0
+FAST_END_CROSSINGS = 146.0
 #: Upper bound of the fast end time as a fraction of the faithful end time.
 FAST_MAX_FRACTION = 0.1
 #: Number of statistics rows in the fast mode.
@@ -55,6 +62,8 @@ def glass_params(
     output_dir: str,
     damping_crossings: float = FAST_DAMPING_CROSSINGS,
     end_crossings: float = FAST_END_CROSSINGS,
+    quench_damping_crossings: float = FAST_QUENCH_DAMPING_CROSSINGS,
+    quench_crossings: float = FAST_QUENCH_CROSSINGS,
 ) -> Params:
     """Parameter sections that relax the lattice in ``grid_path`` in the given ``mode``."""
     grid = read_particles(grid_path)
@@ -66,11 +75,18 @@ def glass_params(
     if mode == "fast":
         if damping_crossings <= 0 or end_crossings <= 0:
             raise ICError("fast mode needs positive damping and end times")
+        if quench_damping_crossings < 0 or quench_crossings < 0:
+            raise ICError("fast mode needs non-negative quench damping and quench times")
         t_x = crossing_time(grid)
-        # Capped at a tenth of the faithful run: at N <= 8 dt_max, not the CFL, sets the step.
+        # Capped at a tenth of the faithful run: at N <= 16 dt_max, not the CFL, sets the step
+        # (146 t_x = 9.996 at N = 16: 1024 steps of t_end/1024 <= dt_max).
         t_end = min(end_crossings * t_x, FAST_MAX_FRACTION * FAITHFUL_T_END)
-        return build_params(time_end=t_end, stats_dt=t_end / FAST_STATS_ROWS,
-                            damping_time=damping_crossings * t_x, **common)
+        params = build_params(time_end=t_end, stats_dt=t_end / FAST_STATS_ROWS,
+                              damping_time=damping_crossings * t_x, **common)
+        if quench_damping_crossings > 0 and quench_crossings > 0:
+            params["Relaxation"]["quench_damping_time"] = quench_damping_crossings * t_x
+            params["Relaxation"]["quench_start_time"] = max(0.0, t_end - quench_crossings * t_x)
+        return params
     raise ICError(f"--mode must be faithful or fast, got {mode!r}")
 
 

@@ -442,7 +442,7 @@ void check_relative_accuracy(const Particles& p, const std::vector<std::size_t>&
   ::testing::Test::RecordProperty("rms_relative_error_tree_aold", std::to_string(e_tree));
   ::testing::Test::RecordProperty("rms_relative_error_exact_aold", std::to_string(e_exact));
   ::testing::Test::RecordProperty("interactions_relative_over_geometric",
-                 std::to_string(double(n_rel) / double(n_geo)));
+                                  std::to_string(double(n_rel) / double(n_geo)));
 }
 
 TEST(TreeGravityRelative, UniformCubeAccuracy) {

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 import yaml
 
-from ics import ICError, hdf5_ic
+from ics import ICError, glass, hdf5_ic
 from ics.atomic import atomic_path, write_text_atomic
 from ics.cli import main
+from ics.glass import crossing_time
 from ics.grid import make_grid
 from ics.hdf5_ic import read_particles, write_ic
 from ics.params import to_yaml
@@ -116,6 +117,25 @@ def test_glass_params(tmp_path) -> None:
     assert q["Relaxation"]["damping_time"] > 0
     assert q["TimeIntegration"]["time_end"] <= 0.1 * f["TimeIntegration"]["time_end"]
     assert q["Statistics"]["delta_time"] < q["TimeIntegration"]["time_end"]
+    # Damping schedule: long tau_1, then a short quench over the end of the run.
+    relax = q["Relaxation"]
+    assert 0 < relax["quench_damping_time"] < relax["damping_time"]
+    assert 0 < relax["quench_start_time"] < q["TimeIntegration"]["time_end"]
+    t_x = crossing_time(read_particles(grid))
+    assert q["TimeIntegration"]["time_end"] - relax["quench_start_time"] == pytest.approx(
+        glass.FAST_QUENCH_CROSSINGS * t_x)
+    assert relax["quench_damping_time"] == pytest.approx(glass.FAST_QUENCH_DAMPING_CROSSINGS * t_x)
+    assert relax["damping_time"] == pytest.approx(glass.FAST_DAMPING_CROSSINGS * t_x)
+    # Overrides; a zero quench damping time writes the single-stage (constant tau) relaxation.
+    plain = tmp_path / "plain.yml"
+    assert _run("glass-params", "--grid", grid, "--mode", "fast", "--damping-crossings", "5",
+                "--end-crossings", "40", "--quench-damping-crossings", "0",
+                "--out-params", plain) == 0
+    p = _load(plain)
+    assert p["Relaxation"] == {"damping_time": pytest.approx(5 * t_x)}
+    assert p["TimeIntegration"]["time_end"] == pytest.approx(40 * t_x)
+    assert _run("glass-params", "--grid", grid, "--mode", "fast", "--quench-crossings", "-1",
+                "--out-params", plain) == 1
     # `grid --out-params` writes the faithful relaxation.
     assert _run("grid", "--n", "8", "--out-ic", grid, "--out-params", tmp_path / "g.yml") == 0
     assert _load(tmp_path / "g.yml")["TimeIntegration"]["time_end"] == 100.0

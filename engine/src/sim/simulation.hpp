@@ -126,6 +126,12 @@ class Simulation {
 
  private:
   using clock = std::chrono::steady_clock;
+  // Times and energies in messages: enough digits to tell 1e-9 from 0.
+  static std::string number(double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", value);
+    return text;
+  }
   static constexpr double search_margin = 1.15;  // neighbour lists gathered to 1.15 H
 
   // ---- neighbour tree -------------------------------------------------------------------
@@ -283,7 +289,7 @@ class Simulation {
     if (failed_id)
       throw NumericalError("h solver: particle " + std::to_string(failed_id.load()) + " did not converge in " +
                            std::to_string(config_.h_solver.max_iterations) +
-                           " iterations at t = " + std::to_string(time()));
+                           " iterations at t = " + number(time()));
     summary_.density_pairs += pairs;
     summary_.h_iterations += iterations;
     phase("density") += omp_get_wtime() - start;
@@ -452,8 +458,8 @@ class Simulation {
     }
     if (small_id)
       throw NumericalError("time step: particle " + std::to_string(small_id) +
-                           " needs dt = " + std::to_string(small_dt) +
-                           " below dt_min = " + std::to_string(config_.dt_min) + " at t = " + std::to_string(time()));
+                           " needs dt = " + number(small_dt) +
+                           " below dt_min = " + number(config_.dt_min) + " at t = " + number(time()));
     if (config_.global_timestep)
       for (auto& p : parts_) p.time_bin = global_bin;
     else if (config_.timestep_limiter)
@@ -600,12 +606,12 @@ class Simulation {
         failed = "smoothing length not positive and finite";
       if (failed)
         throw NumericalError(std::string("health check: ") + failed + " for particle " + std::to_string(p.id) +
-                             " at t = " + std::to_string(time()));
+                             " at t = " + number(time()));
       if (p.h >= config_.h_solver.h_max) ++at_h_max;
     }
     if (at_h_max > std::max<double>(8.0, config_.max_h_at_bounds_fraction * parts_.size()))
       throw NumericalError("health check: " + std::to_string(at_h_max) +
-                           " particles at h_max at t = " + std::to_string(time()));
+                           " particles at h_max at t = " + number(time()));
   }
 
   // ---- outputs ----------------------------------------------------------------------------
@@ -713,8 +719,8 @@ class Simulation {
     } else if (config_.max_energy_drift > 0) {
       const double e0 = initial_totals_.total(), e = totals.total();
       if (std::abs(e - e0) > config_.max_energy_drift * std::abs(e0))
-        throw NumericalError("health check: total energy drifted from " + std::to_string(e0) + " to " +
-                             std::to_string(e) + " at t = " + std::to_string(t));
+        throw NumericalError("health check: total energy drifted from " + number(e0) + " to " +
+                             number(e) + " at t = " + number(t));
     }
   }
 
