@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Benchmark (run on demand, never a test): 32^3 Sedov-Taylor blast on a lattice IC, Wendland C2,
+# Benchmark (run on demand, never a test): 32^3 Sedov-Taylor blast on a lattice IC (jittered by
+# 1e-3 dx, the start of a glass; JITTER=0 for a perfect lattice), Wendland C2,
 # t = 0.05, limiter on, 2 threads, for each scheme `arena list` knows (or those given as arguments).
 # Prints wall seconds, steps, particle updates per second and pair interactions per second.
 #   bash bench/sedov.sh [scheme ...]      N=32 THREADS=2 KERNEL=wendland-c2 by environment
@@ -13,7 +14,7 @@ if [ ${#schemes[@]} -eq 0 ]; then
   mapfile -t schemes < <("$arena" list | awk '/^schemes:/{s=1;next} /^kernels:/{s=0} s{print $1}')
 fi
 cd "$top"
-/usr/bin/python3 -m ics grid --n "$N" --jitter 0 --out-ic "$work/grid.hdf5" >/dev/null
+/usr/bin/python3 -m ics grid --n "$N" --jitter "${JITTER:-1e-3}" --out-ic "$work/grid.hdf5" >/dev/null
 printf '%-12s %8s %6s %14s %16s %16s %16s\n' scheme wall_s steps updates/s pairs/s density_pairs/s force_pairs/s
 for scheme in "${schemes[@]}"; do
   /usr/bin/python3 -m ics sedov --glass "$work/grid.hdf5" --n "$N" --scheme "$scheme" --kernel "$KERNEL" \

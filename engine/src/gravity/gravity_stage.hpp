@@ -18,7 +18,8 @@ namespace arena {
 class GravityStage {
  public:
   explicit GravityStage(const RunConfig& config)
-      : solver_({config.gravity_G, config.gravity_softening, config.gravity_theta}),
+      : solver_({config.gravity_G, config.gravity_softening, config.gravity_theta,
+                 config.gravity_relative_tolerance, config.gravity_max_opening_angle}),
         eta_(config.gravity_eta),
         softening_(config.gravity_softening) {}
 

@@ -43,6 +43,8 @@ RunConfig read_run_config(ParameterFile& file) {
   c.gravity_softening = file.get_double("Gravity.softening", c.gravity_softening);
   c.gravity_theta = file.get_double("Gravity.opening_angle", c.gravity_theta);
   c.gravity_eta = file.get_double("Gravity.eta", c.gravity_eta);
+  c.gravity_relative_tolerance = file.get_double("Gravity.relative_opening_tolerance", c.gravity_relative_tolerance);
+  c.gravity_max_opening_angle = file.get_double("Gravity.max_opening_angle", c.gravity_max_opening_angle);
   c.max_energy_drift = file.get_double("Health.max_energy_drift", 0.0);
   c.max_h_at_bounds_fraction = file.get_double("Health.max_h_at_bounds_fraction", c.max_h_at_bounds_fraction);
 
@@ -63,6 +65,7 @@ RunConfig read_run_config(ParameterFile& file) {
   check(c.quench_damping_time >= 0, "Relaxation.quench_damping_time", "must not be negative");
   check(!c.gravity || c.gravity_softening > 0, "Gravity.softening", "must be positive");
   check(!c.gravity || (c.gravity_theta > 0 && c.gravity_theta < 1.5), "Gravity.opening_angle", "must be in (0, 1.5)");
+  check(c.gravity_relative_tolerance >= 0, "Gravity.relative_opening_tolerance", "must not be negative");
   for (double t : c.output_list)
     check(t >= c.time_begin && t <= c.time_end, "Snapshots.output_list", "times must lie within the run");
   return c;

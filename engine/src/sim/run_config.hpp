@@ -44,6 +44,8 @@ struct RunConfig {
   double gravity_softening = 0.001;
   double gravity_theta = 0.4;
   double gravity_eta = 0.025;
+  double gravity_relative_tolerance = 0.003;  // relative opening criterion (0: geometric only)
+  double gravity_max_opening_angle = 0.7;
 
   double max_energy_drift = 0;             // Health: relative drift of total energy that fails the run (0: off)
   double max_h_at_bounds_fraction = 0.01;  // Health: share of particles allowed at h_max
