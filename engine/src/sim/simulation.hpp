@@ -108,8 +108,7 @@ class Simulation {
 
   // One step of the KDK loop (PHYSICS.md 3.2).
   void step() {
-    IntegerTime ti_next = max_ticks;
-    for (const auto& p : parts_) ti_next = std::min(ti_next, arena::end_of_step(p));
+    const IntegerTime ti_next = next_sync_time();
     write_due_outputs(ti_next);
     drift_all(ti_next);
     ti_current_ = ti_next;
@@ -158,6 +157,8 @@ class Simulation {
     leaf_of_.resize(parts_.size());
     for (const auto leaf : tree_.leaves())
       for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i) leaf_of_[i] = leaf;
+    leaf_min_bin_.assign(tree_.nodes().size(), 0);
+    for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
     needs_rebuild_ = false;
     ++summary_.tree_rebuilds;
     phase("tree") += omp_get_wtime() - start;
@@ -181,10 +182,32 @@ class Simulation {
 
   bool is_active(const Part& p) const { return arena::end_of_step(p) == ti_current_; }
 
+  // A particle of bin b is active exactly at the multiples of its step, so a leaf holds active
+  // particles exactly when its smallest bin is active: most leaves are skipped without a scan.
+  bool bin_active(TimeBin bin) const { return bin <= 0 || ti_current_ % bin_step(bin) == 0; }
+
+  void update_leaf_min_bin(std::int32_t leaf) {
+    TimeBin min_bin = max_time_bin;
+    for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i)
+      min_bin = std::min(min_bin, parts_[i].time_bin);
+    leaf_min_bin_[leaf] = min_bin;
+  }
+
+  // The next time any particle ends its step: the next multiple of the smallest step of a leaf.
+  IntegerTime next_sync_time() const {
+    IntegerTime next = max_ticks;
+    for (const auto leaf : tree_.leaves()) {
+      const IntegerTime step = bin_step(leaf_min_bin_[leaf]);
+      if (step > 0) next = std::min(next, (ti_current_ / step + 1) * step);
+    }
+    return next;
+  }
+
   void collect_active() {
     active_leaves_.clear();
     active_count_ = 0;
     for (const auto leaf : tree_.leaves()) {
+      if (!bin_active(leaf_min_bin_[leaf])) continue;
       const auto& node = tree_.nodes()[leaf];
       std::size_t count = 0;
       for (auto i = node.begin; i < node.end; ++i) count += is_active(parts_[i]);
@@ -460,13 +483,20 @@ class Simulation {
       throw NumericalError("time step: particle " + std::to_string(small_id) +
                            " needs dt = " + number(small_dt) +
                            " below dt_min = " + number(config_.dt_min) + " at t = " + number(time()));
+    std::vector<std::uint32_t> woken;
     if (config_.global_timestep)
       for (auto& p : parts_) p.time_bin = global_bin;
     else if (config_.timestep_limiter)
-      wake_up_neighbours(active);
-    // Kick1 opens the new step of everyone starting now.
-    for (auto& p : parts_)
-      if (p.ti_begin == ti_current_) kick(p, 0.5 * bin_step(p.time_bin) * tb);
+      woken = wake_up_neighbours(active);
+    // Kick1 opens the new step of the active particles (woken mid-step ones were kicked already).
+    for (const auto i : active) kick(parts_[i], 0.5 * bin_step(parts_[i].time_bin) * tb);
+    // Bins changed only in the leaves of the active and woken particles.
+    if (config_.global_timestep) {
+      for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
+    } else {
+      for (const auto leaf : active_leaves_) update_leaf_min_bin(leaf);
+      for (const auto i : woken) update_leaf_min_bin(leaf_of_[i]);
+    }
     phase("kick_drift") += omp_get_wtime() - start;
   }
 
@@ -489,11 +519,12 @@ class Simulation {
 
   // Limiter (b): neighbours more than two bins above a particle starting a step are woken.
   // Only particles whose force partners sat that high can need it; they are walked per leaf.
-  void wake_up_neighbours(const std::vector<std::uint32_t>& active) {
-    std::vector<std::uint32_t> candidates;
+  // Returns the woken particles.
+  std::vector<std::uint32_t> wake_up_neighbours(const std::vector<std::uint32_t>& active) {
+    std::vector<std::uint32_t> candidates, woken;
     for (const auto i : active)
       if (parts_[i].max_ngb_bin + 1 > parts_[i].time_bin + 2) candidates.push_back(i);
-    if (candidates.empty()) return;
+    if (candidates.empty()) return woken;
     // Candidates come in tree order (active is built leaf by leaf): group runs of one leaf.
     std::vector<std::size_t> group_begin;
     for (std::size_t k = 0; k < candidates.size(); ++k)
@@ -502,7 +533,8 @@ class Simulation {
 #pragma omp parallel
     {
       std::vector<LeafHit> hits;
-#pragma omp for schedule(dynamic, 1)
+      std::vector<std::uint32_t> marked;
+#pragma omp for schedule(dynamic, 1) nowait
       for (std::size_t g = 0; g < group_begin.size() - 1; ++g) {
         constexpr double inf = std::numeric_limits<double>::infinity();
         Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
@@ -525,14 +557,18 @@ class Simulation {
               int current = wake.load();
               while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
               }
+              if (current == 0) marked.push_back(j);  // this thread set the first mark
             }
           }
         }
       }
+#pragma omp critical
+      woken.insert(woken.end(), marked.begin(), marked.end());
     }
+    std::sort(woken.begin(), woken.end());  // the order threads marked them in is not fixed
     const double tb = timeline_.time_base();
-    for (auto& p : parts_) {
-      if (p.wake_bin == 0) continue;
+    for (const auto j : woken) {
+      Part& p = parts_[j];
       const auto bin = static_cast<TimeBin>(p.wake_bin + 2);
       p.wake_bin = 0;
       if (bin >= p.time_bin) continue;
@@ -548,8 +584,10 @@ class Simulation {
       kick(p, (new_begin - p.ti_begin) * tb);
       p.time_bin = bin;
       p.ti_begin = new_begin;
-      if (new_begin < ti_current_) kick(p, 0.5 * step * tb);
+      // Kick1 of the new step: mid-way through it if it began before now, else the normal one.
+      kick(p, 0.5 * step * tb);
     }
+    return woken;
   }
 
   void kick(Part& p, double dt) {
@@ -754,6 +792,7 @@ class Simulation {
   std::vector<Vec3> positions_, x_at_build_;
   std::vector<double> supports_;
   std::vector<std::int32_t> leaf_of_;
+  std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
   struct NeighbourSpan {
     std::uint32_t thread = 0, offset = 0, count = 0;
   };
