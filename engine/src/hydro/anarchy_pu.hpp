@@ -84,7 +84,7 @@ void update_switches(Part& p, const Params& params, double dt) {
 
 }  // namespace anarchy
 
-struct AnarchyPu {
+struct AnarchyPu : PressureEnergy {
   using Part = AnarchyPuPart;
   using Params = anarchy::Params;
   static constexpr std::string_view name = "anarchy-pu";
@@ -175,15 +175,7 @@ struct AnarchyPu {
     if (params.pu.u_change_timestep) dt = std::min(dt, pu::u_change_timestep(p));
     return dt;
   }
-  static void kick(Part& p, double dt) { pu::kick(p, dt); }
-  static void reset_predicted(Part& p) {
-    p.v = p.v_full;
-    p.u = p.u_full;
-  }
-  static void drift(Part& p, double dt) { pu::drift(p, dt); }
-
-  static double internal_energy(const Part& p) { return p.u; }
-  static double pressure(const Part& p) { return p.P; }
+  // kick, reset_predicted, drift, internal_energy and pressure are PU's (inherited).
 
   static std::vector<OutputField<Part>> output_fields() {
     return {

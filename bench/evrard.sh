@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Benchmark (run on demand, never a test): the Evrard collapse with self-gravity, 32^3-equivalent
+# particles (N=32), t = 0.8, 2 threads; prints wall seconds, steps, the share of gravity and the
+# total-energy drift. Scheme by argument (default anarchy-pu, the mature code's 381 s reference).
+#   bash bench/evrard.sh [scheme]         N=32 THREADS=2 by environment
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+scheme=${1:-anarchy-pu}; N=${N:-32}; THREADS=${THREADS:-2}
+work=${WORK:-$(mktemp -d /tmp/arena-evrard-XXXX)}
+cd "$top"
+/usr/bin/python3 -m ics evrard --n "$N" --scheme "$scheme" --out-ic "$work/evrard.hdf5" \
+  --out-params "$work/evrard.yml" --output-dir out >/dev/null
+"$top/build/bin/arena" run "$work/evrard.yml" --threads "$THREADS" --quiet
+/usr/bin/python3 - "$work/out" <<'PY'
+import json, sys
+import numpy as np
+out = sys.argv[1]
+s = json.load(open(f"{out}/run_summary.json"))
+stats = np.loadtxt(f"{out}/statistics.txt")
+e0, e1 = stats[0, 7], stats[-1, 7]
+g = s["phases"].get("gravity", 0.0)
+print(f"{s['scheme']}: wall {s['wall_seconds']:.1f} s, {s['steps']} steps, {s['particle_updates']} updates, "
+      f"gravity {g:.1f} s ({100 * g / s['wall_seconds']:.0f} %), E_tot {e0:.6f} -> {e1:.6f} "
+      f"(drift {abs(e1 - e0) / abs(e0):.1e})")
+print("phases: " + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(s["phases"].items())))
+PY
+echo "(work files in $work)"
