@@ -38,6 +38,7 @@ class StatisticsFile {
     std::fprintf(file_, "%llu %.12e %.6e %llu %.12e %.12e %.12e %.12e %.12e %.12e %.12e %.12e\n",
                  static_cast<unsigned long long>(t.step), t.time, t.dt, static_cast<unsigned long long>(t.active),
                  t.kinetic, t.thermal, t.potential, t.total(), t.mass, t.momentum.x, t.momentum.y, t.momentum.z);
+    std::fflush(file_);  // rows are rare; a reader can follow a running job
   }
   void close() {
     if (!file_) return;
