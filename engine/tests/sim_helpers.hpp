@@ -59,6 +59,18 @@ inline RunConfig config_for(const std::string& name, double t_end, double dt_max
   return c;
 }
 
+// A lattice with a seeded subsonic random velocity field and a hot spot: a flow with shocks,
+// shear and compression to exercise every term of a scheme.
+inline InitialConditions stirred_box(int n, double hot_u = 3.0) {
+  auto ic = lattice(n, 1.0, 1.0, 0.05, 3);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> gauss(0.0, 0.2);
+  for (auto& v : ic.v) v = {gauss(rng), gauss(rng), gauss(rng)};
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.03) ic.u[i] = hot_u;
+  return ic;
+}
+
 // Total energy (kinetic + thermal) and momentum of a particle set.
 template <class S, class Part>
 void totals(const std::vector<Part>& parts, double& energy, Vec3& momentum) {

@@ -111,16 +111,6 @@ std::vector<GizmoPart> run(const InitialConditions& ic, const RunConfig& config,
 }
 
 // Lattice with a seeded subsonic velocity field and a warm spot (as test_simulation's stirred box).
-InitialConditions stirred_box(int n, double hot_u = 3.0) {
-  auto ic = test::lattice(n, 1.0, 1.0, 0.05, 3);
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> gauss(0.0, 0.2);
-  for (auto& v : ic.v) v = {gauss(rng), gauss(rng), gauss(rng)};
-  for (std::size_t i = 0; i < ic.x.size(); ++i)
-    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.03) ic.u[i] = hot_u;
-  return ic;
-}
-
 struct ConservedTotals {
   double mass = 0, energy = 0;
   Vec3 momentum;
@@ -347,7 +337,7 @@ TYPED_TEST(GizmoRun, UniformLatticeStaysAtRest) {
 
 TYPED_TEST(GizmoRun, GlobalStepConservesMassMomentumEnergy) {
   using S = TypeParam;
-  const auto ic = stirred_box(10);
+  const auto ic = test::stirred_box(10);
   const ConservedTotals t0 = totals_of_ic(ic);
   double drift[2];
   for (int pass = 0; pass < 2; ++pass) {
@@ -373,7 +363,7 @@ TYPED_TEST(GizmoRun, GlobalStepConservesMassMomentumEnergy) {
 
 TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
   using S = TypeParam;
-  const auto ic = stirred_box(10, 60.0);
+  const auto ic = test::stirred_box(10, 60.0);
   Params params;
   params.conservative_flux_exchange = true;
   const ConservedTotals t0 = totals_of_ic(ic);
@@ -391,7 +381,7 @@ TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
 
 TYPED_TEST(GizmoRun, ThreadCountDoesNotChangeResults) {
   using S = TypeParam;
-  const auto ic = stirred_box(8);
+  const auto ic = test::stirred_box(8);
   omp_set_num_threads(1);
   const auto one = run<S>(ic, test::config_for("gizmo_one_thread", 0.01));
   omp_set_num_threads(2);
@@ -404,7 +394,7 @@ TYPED_TEST(GizmoRun, ThreadCountDoesNotChangeResults) {
 }
 
 TEST(GizmoMfmRun, MassesNeverChange) {
-  const auto ic = stirred_box(10, 60.0);  // a hot spot: individual steps, shocks
+  const auto ic = test::stirred_box(10, 60.0);  // a hot spot: individual steps, shocks
   const auto parts = run<GizmoMfm>(ic, test::config_for("gizmo_mfm_mass", 0.02));
   std::set<int> bins;
   for (const auto& p : parts) {
@@ -415,7 +405,7 @@ TEST(GizmoMfmRun, MassesNeverChange) {
 }
 
 TEST(GizmoMfvRun, MassFlowsAndStaysPositive) {
-  const auto ic = stirred_box(10, 60.0);
+  const auto ic = test::stirred_box(10, 60.0);
   const auto parts = run<GizmoMfv>(ic, test::config_for("gizmo_mfv_mass", 0.02));
   double changed = 0;
   for (const auto& p : parts) {

@@ -282,16 +282,22 @@ TEST(TreeGravity, PlummerAccuracyImprovesWithTheta) {
   EXPECT_LT(rms_relative_error(tree_forces(p, par, t), ref, t), 1e-12);
 }
 
-TEST(TreeGravity, NeverApproximatesWithinSoftening) {
-  // Two tight clusters 2 eps apart (inside H_g = 3 eps): the opening angle alone would accept
-  // them as multipoles, but their pairs are softened, so the tree must sum them directly.
+// Two tight clusters 2 eps apart, inside the softening support H_g = 3 eps.
+Particles two_tight_clusters(double eps) {
   Rng u(8);
-  const double eps = 0.01;
   Particles p;
   for (int c = 0; c < 2; ++c)
     for (int i = 0; i < 30; ++i)
       p.pos.push_back(Vec3{2 * eps * c, 0, 0} + Vec3{u(), u(), u()} * (0.02 * eps));
   p.mass.assign(p.pos.size(), 1.0 / 60);
+  return p;
+}
+
+TEST(TreeGravity, NeverApproximatesWithinSoftening) {
+  // Two tight clusters 2 eps apart (inside H_g = 3 eps): the opening angle alone would accept
+  // them as multipoles, but their pairs are softened, so the tree must sum them directly.
+  const double eps = 0.01;
+  const Particles p = two_tight_clusters(eps);
   GravityParams par;
   par.plummer_softening = eps;
   par.theta = 0.9;
@@ -538,13 +544,8 @@ TEST(TreeGravityRelative, ThreadCountIndependentAndActiveSubsetConsistent) {
 }
 
 TEST(TreeGravityRelative, NeverApproximatesWithinSoftening) {
-  Rng u(8);
   const double eps = 0.01;
-  Particles p;
-  for (int c = 0; c < 2; ++c)
-    for (int i = 0; i < 30; ++i)
-      p.pos.push_back(Vec3{2 * eps * c, 0, 0} + Vec3{u(), u(), u()} * (0.02 * eps));
-  p.mass.assign(p.pos.size(), 1.0 / 60);
+  const Particles p = two_tight_clusters(eps);
   GravityParams par;
   par.plummer_softening = eps;
   par.alpha = 1e3;  // would accept everything the safety net allows

@@ -17,18 +17,6 @@ TYPED_TEST_SUITE(SchemeTest, SphSchemes);
 
 namespace {
 
-// A lattice with a seeded subsonic random velocity field and a hot spot: a flow with shocks,
-// shear and compression to exercise every term.
-InitialConditions stirred_box(int n) {
-  auto ic = test::lattice(n, 1.0, 1.0, 0.05, 3);
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> gauss(0.0, 0.2);
-  for (auto& v : ic.v) v = {gauss(rng), gauss(rng), gauss(rng)};
-  for (std::size_t i = 0; i < ic.x.size(); ++i)
-    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.03) ic.u[i] = 3.0;
-  return ic;
-}
-
 template <class S>
 std::vector<typename S::Part> run(const InitialConditions& ic, RunConfig config) {
   Simulation<S, Wendland> sim(config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))),
@@ -53,7 +41,7 @@ TYPED_TEST(SchemeTest, UniformLatticeStaysAtRest) {
 
 TYPED_TEST(SchemeTest, GlobalStepConservesMomentumAndEnergy) {
   using S = TypeParam;
-  const auto ic = stirred_box(10);
+  const auto ic = test::stirred_box(10);
   auto config = test::config_for("conserve", 0.1);
   config.global_timestep = true;
   Simulation<S, Wendland> sim(config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))),
@@ -79,7 +67,7 @@ TYPED_TEST(SchemeTest, GlobalStepConservesMomentumAndEnergy) {
 
 TYPED_TEST(SchemeTest, TimeBinHierarchyAgreesWithGlobalStep) {
   using S = TypeParam;
-  const auto ic = stirred_box(10);
+  const auto ic = test::stirred_box(10);
   auto global = test::config_for("global", 0.05);
   global.global_timestep = true;
   const auto reference = run<S>(ic, global);
@@ -94,7 +82,7 @@ TYPED_TEST(SchemeTest, TimeBinHierarchyAgreesWithGlobalStep) {
 
 TYPED_TEST(SchemeTest, ThreadCountDoesNotChangeResults) {
   using S = TypeParam;
-  const auto ic = stirred_box(10);
+  const auto ic = test::stirred_box(10);
   omp_set_num_threads(1);
   const auto one = run<S>(ic, test::config_for("one_thread", 0.02));
   omp_set_num_threads(2);
