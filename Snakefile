@@ -1,5 +1,6 @@
 # SPH Arena study pipeline (Snakemake 7). Stages, one file each under pipelines/:
 #   build -> glass -> ics -> run -> score -> report        (docs: pipelines/README.md)
+#   stress: grid -> ics -> run -> classify -> matrix -> report (configs/stress.yaml)
 #
 #   snakemake --cores 2                                 # the default study (configs/study.yaml)
 #   snakemake --cores 2 --configfile configs/tiny.yaml  # another study
@@ -13,6 +14,7 @@ include: "pipelines/glass.smk"
 include: "pipelines/ics.smk"
 include: "pipelines/run.smk"
 include: "pipelines/score.smk"
+include: "pipelines/stress.smk"   # the stress suite: only with a non-empty `stress:` config section
 include: "pipelines/report.smk"
 
 

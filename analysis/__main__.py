@@ -9,6 +9,8 @@ Sub-commands:
   plot-convergence    L1 against particle number and wall time (paper Figs. 3, 5, 7, 8)
   exact-values        print the check values of the exact solutions
   report              study report page, PDF and scores CSV (the pipeline's last stage)
+  stress-classify     one stress-suite run -> ran / failed check / wrong answer record
+  stress-matrix       stress records -> matrix CSV and figure
 """
 
 from __future__ import annotations
@@ -58,7 +60,7 @@ def _exact_run(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with one sub-parser per command."""
-    from analysis import report, score
+    from analysis import report, score, stress, stress_matrix
     from analysis.exact import evrard
     from analysis.plots import convergence, glass_energy, profile
 
@@ -77,6 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
          convergence.add_arguments, convergence.run_cli),
         ("exact-values", [], "print exact-solution check values", _exact_add, _exact_run),
         ("report", [], "study report page and PDF", report.add_arguments, report.run_cli),
+        ("stress-classify", [], "classify one stress run", stress.add_arguments, stress.run_cli),
+        ("stress-matrix", [], "stress matrix CSV and figure", stress_matrix.add_arguments,
+         stress_matrix.run_cli),
     ]
     for name, aliases, help_text, add, run in commands:
         p = sub.add_parser(name, aliases=aliases, help=help_text)

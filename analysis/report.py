@@ -378,6 +378,7 @@ def build_report(
     engine_stamp: str | None = None,
     repo: str = ".",
     scores_csv: str | None = None,
+    stress_records: list[dict[str, Any]] | None = None,
 ) -> dict[str, Path]:
     """Write index.html, report.pdf (and the scores CSV); return their paths."""
     out = Path(out_dir)
@@ -409,6 +410,7 @@ def build_report(
                                                   + [f"  {r['label']}: {r.get('reason')}" for r in failed_runs])]
     all_summaries: dict[str, list[str]] = {}
     body.append("<ul>" + "".join(f'<li><a href="#test-{t}">{t}</a></li>' for t in tests)
+                + ('<li><a href="#stress">stress suite</a></li>' if stress_records else "")
                 + '<li><a href="#scans">scans</a></li><li><a href="#glasses">glasses</a></li>'
                   '<li><a href="#provenance">provenance</a></li></ul>')
 
@@ -433,6 +435,12 @@ def build_report(
         regions = [g for g in REGIONS.get(test, []) if any(g in r["l1"] for r in base)] or regions_of(base)
         body.append(run_table(base, regions, f"runs-{test}"))
         pdf_pages.append(("text", [f"{test}: summary"] + summary + [""] + _text_table(base, regions)))
+
+    if stress_records:
+        section, lines = stress_section(stress_records, img_dir)
+        body.append(section)
+        pdf_pages.append(("image", ("stress matrix", str(img_dir / "stress_matrix.png"))))
+        pdf_pages.append(("text", lines))
 
     # scans
     scan_recs = [r for r in records if r.get("variant") != BASE]
@@ -499,6 +507,36 @@ def build_report(
         write_scores_csv(scores_csv, records)
         result["csv"] = Path(scores_csv)
     return result
+
+
+def stress_section(records: list[dict[str, Any]], img_dir: Path) -> tuple[str, list[str]]:
+    """The stress-suite section (HTML) and its PDF text lines."""
+    from analysis import stress_matrix as sm
+
+    sm.matrix_figure(records, img_dir / "stress_matrix")
+    c = sm.counts(records)
+    tally = ", ".join(f"{v} {k}" for k, v in c.items())
+    fails = sm.failure_lines(records)
+    out = ['<h2 id="stress">Stress suite</h2>',
+           f"<p>{len(records)} runs (scheme x kernel x scene): {html.escape(tally)}. "
+           "<b>ran</b>: finished with every check of the scene within its limit; <b>wrong answer</b>: "
+           "finished, but the error against the exact answer (relative L1, 'err') or a conservation "
+           "figure is beyond the scene's limit (stress/&lt;scene&gt;.yaml); <b>failed check</b>: the "
+           "engine's health check stopped the run (exit 2) at the time shown; <b>timeout</b>: killed "
+           "at the wall limit.</p>",
+           '<div class="figs">' + _img("img/stress_matrix.png", "stress matrix") + "</div>",
+           sm.matrix_html(records)]
+    if fails:
+        out.append('<p id="stress-failures"><b>Failures, one line each</b>:</p><ul>'
+                   + "".join(f"<li>{html.escape(l)}</li>" for l in fails) + "</ul>")
+    walls = [r.get("wall_seconds") for r in records if isinstance(r.get("wall_seconds"), (int, float))]
+    if walls:
+        out.append(f"<p>Engine wall time of the stress runs: {sum(walls):.0f} s in total "
+                   f"(longest {max(walls):.0f} s).</p>")
+    lines = ["Stress suite", tally, ""] + [
+        f"{r['scene']:<15}{r['scheme']:<11}{r['kernel']:<15}{sm.cell_text(r)}" for r in records
+    ] + ["", "failures:"] + fails
+    return "\n".join(out), lines
 
 
 def _glass_rows(summaries: list[str], qualities: list[str]) -> list[dict[str, Any]]:
@@ -583,7 +621,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of the report sub-command."""
     parser.add_argument("--study", required=True, help="study name (results/<study>/)")
     parser.add_argument("--title", default="SPH Arena study")
-    parser.add_argument("--records", required=True, nargs="+", help="score records (JSON)")
+    parser.add_argument("--records", nargs="*", default=[], help="score records (JSON)")
+    parser.add_argument("--stress-records", nargs="*", default=[],
+                        help="stress-classify records (JSON): adds the stress-suite section")
     parser.add_argument("--figures", nargs="*", default=[], help="profile_/convergence_/glass_energy_ PNGs")
     parser.add_argument("--glass-summaries", nargs="*", default=[], help="glass runs' run_summary.json")
     parser.add_argument("--glass-quality", nargs="*", default=[], help="ics glass-quality JSON files")
@@ -602,9 +642,14 @@ def run_cli(args: argparse.Namespace) -> int:
         test, _, n = item.partition("=")
         fiducials[test] = int(n)
     records = load_records(args.records)
+    stress = None
+    if args.stress_records:
+        from analysis.stress_matrix import load_stress_records
+
+        stress = load_stress_records(args.stress_records)
     paths = build_report(args.study, args.title, records, args.figures, args.out_dir, fiducials,
                          args.glass_summaries, args.glass_quality, args.configs, args.engine_stamp,
-                         args.repo, args.scores_csv)
+                         args.repo, args.scores_csv, stress_records=stress)
     for kind, path in paths.items():
         print(f"report: wrote {kind} {path}")
     return 0

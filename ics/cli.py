@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from . import DEFAULT_ETA, KERNELS, SCHEMES, ICError, __version__
-from . import evrard, glass, gresho, sedov, sod
+from . import evrard, glass, gresho, sedov, sod, stress_cli
 from .grid import make_grid
 from .hdf5_ic import write_ic
 from .params import build_params, check_scheme_kernel, write_params
@@ -87,6 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sedov", help="Sedov-Taylor blast (PHYSICS 5.2)")
     p.add_argument("--glass", required=True, help="N^3 glass in the unit box")
     p.add_argument("--n", type=_positive_int, required=True)
+    p.add_argument("--energy", type=float, default=sedov.E0, help="blast energy E0 (1)")
+    p.add_argument("--p0", type=float, default=sedov.P0, help="background pressure (1e-6)")
+    p.add_argument("--t-end", type=float, default=sedov.T_END, help="end time (0.05)")
     _add_engine_options(p)
 
     p = sub.add_parser("gresho", help="Gresho-Chan vortex (PHYSICS 5.3)")
@@ -100,12 +103,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=_positive_int, required=True)
     p.add_argument("--zero-velocities", action="store_true",
                    help="v = 0 (SWIFT's example) instead of glass velocities / 2")
+    p.add_argument("--p-left", type=float, default=sod.P_L, help="left pressure (1)")
+    p.add_argument("--p-right", type=float, default=sod.P_R, help="right pressure (0.1)")
+    p.add_argument("--t-end", type=float, default=sod.T_END, help="end time (0.2)")
     _add_engine_options(p)
 
     p = sub.add_parser("evrard", help="Evrard collapse (PHYSICS 5.4)")
     p.add_argument("--n", type=_positive_int, required=True, help="N = n^3 particles")
     p.add_argument("--seed", type=int, default=evrard.DEFAULT_SEED)
     _add_engine_options(p)
+    stress_cli.add_parsers(sub, _add_engine_options, _positive_int)
     return parser
 
 
@@ -118,7 +125,7 @@ def _engine(args: argparse.Namespace, **kw: object) -> dict:
 def run(args: argparse.Namespace) -> None:
     """Execute one parsed sub-command."""
     cmd = args.command
-    if cmd in ("grid", "sedov", "gresho", "sod", "evrard", "glass-params"):
+    if cmd in ("grid", "sedov", "gresho", "sod", "evrard", "glass-params") + stress_cli.COMMANDS:
         check_scheme_kernel(args.scheme, args.kernel)
         if args.eta <= 0:
             raise ICError(f"--eta must be > 0, got {args.eta}")
@@ -148,10 +155,11 @@ def run(args: argparse.Namespace) -> None:
     elif cmd == "glass-quality":
         print(json.dumps(glass_quality(args.glass, args.kernel), indent=1))
     elif cmd == "sedov":
-        ps = sedov.make_sedov(args.glass, args.n)
-        params = _engine(args, basename="sedov", time_end=sedov.T_END, dt_min=sedov.DT_MIN,
+        ps = sedov.make_sedov(args.glass, args.n, args.energy, args.p0)
+        params = _engine(args, basename="sedov", time_end=args.t_end, dt_min=sedov.DT_MIN,
                          dt_max=sedov.DT_MAX, limiter=True, periodic=True,
-                         output_list=sedov.OUTPUT_LIST, stats_dt=sedov.STATS_DT)
+                         output_list=[t for t in sedov.OUTPUT_LIST if t < args.t_end],
+                         stats_dt=min(sedov.STATS_DT, args.t_end / 50))
         write_ic(args.out_ic, ps)
         write_params(args.out_params, params, f"Sedov blast, N={args.n}")
     elif cmd == "gresho":
@@ -162,12 +170,16 @@ def run(args: argparse.Namespace) -> None:
         write_ic(args.out_ic, ps)
         write_params(args.out_params, params, f"Gresho vortex, N={args.n}")
     elif cmd == "sod":
-        ps = sod.make_sod(args.glass_high, args.glass_low, args.n, args.zero_velocities)
-        params = _engine(args, basename="sod", time_end=sod.T_END, dt_min=sod.DT_MIN,
+        ps = sod.make_sod(args.glass_high, args.glass_low, args.n, args.zero_velocities,
+                          args.p_left, args.p_right)
+        params = _engine(args, basename="sod", time_end=args.t_end, dt_min=sod.DT_MIN,
                          dt_max=sod.DT_MAX, limiter=True, periodic=True,
-                         output_list=sod.OUTPUT_LIST, stats_dt=sod.STATS_DT)
+                         output_list=[t for t in sod.OUTPUT_LIST if t < args.t_end],
+                         stats_dt=sod.STATS_DT)
         write_ic(args.out_ic, ps)
         write_params(args.out_params, params, f"Sod shock tube, label {args.n}")
+    elif cmd in stress_cli.COMMANDS:
+        stress_cli.run(args, _engine)
     elif cmd == "evrard":
         ps = evrard.make_evrard(args.n, args.seed)
         params = _engine(args, basename="evrard", time_end=evrard.T_END, dt_min=evrard.DT_MIN,

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import GAMMA
+from . import GAMMA, ICError
 from .hdf5_ic import ParticleSet, read_unit_glass, sequential_ids, wrap_positions
 
 RHO_L, P_L = 1.0, 1.0
@@ -26,14 +26,17 @@ def _two_copies(glass: ParticleSet, x0: float) -> tuple[np.ndarray, np.ndarray, 
 
 
 def make_sod(glass_high_path: str, glass_low_path: str, n_side: int,
-             zero_velocities: bool = False) -> ParticleSet:
+             zero_velocities: bool = False, p_left: float = P_L, p_right: float = P_R) -> ParticleSet:
     """Sod IC for resolution label N: left (x in [0,1]) two copies of the (2N)^3 glass,
     right (x in [1,2]) two copies of the N^3 glass, coordinates and h scaled by 1/2.
 
     Left rho = 1, P = 1; right rho = 1/8, P = 0.1; m = rho * 0.25 / (count on that side)
     (equal on both sides); u = P/((gamma-1) rho); velocities = glass velocities / 2, or 0
-    with ``zero_velocities``.
+    with ``zero_velocities``. ``p_left`` / ``p_right`` replace the pressures (the densities are
+    fixed by the glasses' particle counts): the stress suite's 10^5 pressure-ratio tube.
     """
+    if p_left <= 0 or p_right <= 0:
+        raise ICError(f"need --p-left > 0 and --p-right > 0, got {p_left}, {p_right}")
     high = read_unit_glass(glass_high_path, 2 * n_side)
     low = read_unit_glass(glass_low_path, n_side)
     pos_l, h_l, v_l = _two_copies(high, 0.0)
@@ -42,8 +45,8 @@ def make_sod(glass_high_path: str, glass_low_path: str, n_side: int,
     side_volume = 1.0 * BOX[1] * BOX[2]
     mass = np.concatenate([np.full(n_l, RHO_L * side_volume / n_l),
                            np.full(n_r, RHO_R * side_volume / n_r)])
-    u = np.concatenate([np.full(n_l, P_L / ((GAMMA - 1.0) * RHO_L)),
-                        np.full(n_r, P_R / ((GAMMA - 1.0) * RHO_R))])
+    u = np.concatenate([np.full(n_l, p_left / ((GAMMA - 1.0) * RHO_L)),
+                        np.full(n_r, p_right / ((GAMMA - 1.0) * RHO_R))])
     vel = np.concatenate([v_l, v_r])
     if zero_velocities:
         vel[:] = 0.0

@@ -304,5 +304,9 @@ def engine_inputs():
 
 
 def all_targets():
-    """What `rule all` asks for: the report, the scores CSV."""
-    return [f"{R}/report/index.html", f"{R}/report/report.pdf", f"{R}/scores.csv"]
+    """What `rule all` asks for: the report, the scores CSV (if the study has runs), and the
+    stress matrix (only when the config has a non-empty `stress:` section; pipelines/stress.smk)."""
+    out = [f"{R}/report/index.html", f"{R}/report/report.pdf"]
+    if RUNS:
+        out.append(f"{R}/scores.csv")
+    return out + stress_targets()

@@ -105,7 +105,8 @@ def report_figures():
 rule report:
     input:
         records=[score_file(r["test"], r["scheme"], r["kernel"], r["n"], r["variant"]) for r in RUNS],
-        csv=f"{R}/scores.csv",
+        csv=[f"{R}/scores.csv"] if RUNS else [],
+        stress=stress_records(),  # pipelines/stress.smk (empty unless the config has `stress:`)
         figures=report_figures(),
         glass_summaries=[f"{glass_dir(s, k, g)}/run_summary.json" for s, k, g in GLASSES],
         glass_quality=[f"{R}/glass/{s}/{k}/quality_{g}.json" for s, k, g in GLASSES],
@@ -126,7 +127,7 @@ rule report:
         scan_params=" ".join(s["parameter"] for s in SCANS) or "none",
     shell:
         "{PY} -m analysis report --study {STUDY} --title '{params.title}' --records {input.records} "
-        "--figures {input.figures} --glass-summaries {input.glass_summaries} "
+        "--stress-records {input.stress} --figures {input.figures} --glass-summaries {input.glass_summaries} "
         "--glass-quality {input.glass_quality} --engine-stamp {input.stamp} "
         "--configs {input.configs} {input.schemes} --fiducial {params.fiducial} "
         "--repo {ROOT} --out-dir {params.outdir} > {log} 2>&1"

@@ -1,0 +1,23 @@
+# The numerical-stability stress suite (issue 8): every scheme x kernel on eight scenes harder than
+# the paper's (stress/<scene>.yaml: IC, engine overrides, the limits that define a wrong answer).
+#   snakemake --cores 2 --configfile configs/stress.yaml   -> results/stress/report/index.html
+# No paper tests run in this study (tests: {}); the report has the stress-matrix section only.
+# The binary is a copy (cp build/bin/arena /tmp/stress-arena) so that a rebuild of build/ during
+# the matrix does not change the engine under it; point engine.binary at build/bin/arena otherwise.
+study: stress
+schemes: available
+kernels: [cubic-spline, quintic-spline, wendland-c2]
+eta: 1.2348
+threads: 1
+tests: {}
+report:
+  title: "SPH Arena: numerical-stability stress suite"
+  muted: []
+engine: {build: false, binary: /tmp/stress-arena, stamp: version}
+stress:
+  scenes: [sedov-hard, noh, sod-hard, blast2, gresho-long, noisy-glass, kh-supersonic, cold-collapse]
+  scene_dir: stress
+  jitter: 0.05        # the lattices the scenes start from: +-0.05 dx per axis (ics grid --jitter)
+  seed: 0
+  timeout: 900        # wall seconds per run; a run killed there is the result "timeout"
+  nice: 10

@@ -1,0 +1,100 @@
+"""Sub-commands of the stress-suite scenes (stress/*.yaml): noh, blast2, kh, noisy-glass,
+cold-collapse. Hard Sedov and the 10^5 tube are options of `sedov` and `sod`."""
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+from . import blast2, cold_collapse, kh, noh, noisy_glass
+from .hdf5_ic import write_ic
+from .params import write_params
+
+COMMANDS = ("noh", "blast2", "kh", "noisy-glass", "cold-collapse")
+
+
+def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable,
+                positive_int: Callable) -> None:
+    p = sub.add_parser("noh", help="3D Noh implosion, open box (stress suite)")
+    p.add_argument("--n", type=positive_int, required=True, help="lattice cells over the diameter")
+    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--t-end", type=float, default=noh.T_END)
+    add_engine_options(p)
+
+    p = sub.add_parser("blast2", help="Woodward-Colella interacting blasts, mirrored periodic tube")
+    p.add_argument("--n", type=positive_int, required=True, help="lattice cells per unit length")
+    p.add_argument("--n-cross", type=positive_int, default=6, help="cells across the tube (6)")
+    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--t-end", type=float, default=blast2.T_END)
+    add_engine_options(p)
+
+    p = sub.add_parser("kh", help="supersonic Kelvin-Helmholtz shear layer (periodic slab)")
+    p.add_argument("--n", type=positive_int, required=True, help="lattice cells per side")
+    p.add_argument("--layers", type=positive_int, default=4, help="cells in z (4)")
+    p.add_argument("--mach", type=float, default=1.5, help="shear velocity jump / sound speed")
+    p.add_argument("--amplitude", type=float, default=0.05, help="seed v_y / velocity jump")
+    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--t-end", type=float, default=kh.T_END)
+    add_engine_options(p)
+
+    p = sub.add_parser("noisy-glass", help="uniform gas at rest on a glass with position noise")
+    p.add_argument("--glass", required=True, help="N^3 glass in the unit box")
+    p.add_argument("--n", type=positive_int, required=True)
+    p.add_argument("--noise", type=float, default=0.1, help="max displacement / dx per axis (0.1)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--t-end", type=float, default=noisy_glass.T_END)
+    add_engine_options(p)
+
+    p = sub.add_parser("cold-collapse", help="uniform cold sphere under self-gravity, open box")
+    p.add_argument("--n", type=positive_int, required=True, help="lattice cells over the diameter")
+    p.add_argument("--thermal-ratio", type=float, default=1e-3, help="E_therm / |E_pot| (1e-3)")
+    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--t-end", type=float, default=cold_collapse.T_END)
+    add_engine_options(p)
+
+
+def run(args: argparse.Namespace, engine: Callable[..., dict]) -> None:
+    """Write the IC and parameter file of one stress scene."""
+    cmd = args.command
+    common = dict(time_end=args.t_end, basename=cmd.replace("-", "_"))
+    if cmd == "noh":
+        ps = noh.make_noh(args.n, args.jitter, args.seed)
+        params = engine(args, dt_min=noh.DT_MIN, dt_max=noh.DT_MAX, limiter=True, periodic=False,
+                        output_list=_before(noh.OUTPUT_LIST, args.t_end), stats_dt=noh.STATS_DT,
+                        **common)
+        what = f"Noh implosion, {args.n} cells over the diameter"
+    elif cmd == "blast2":
+        ps = blast2.make_blast2(args.n, args.n_cross, args.jitter, args.seed)
+        params = engine(args, dt_min=blast2.DT_MIN, dt_max=blast2.DT_MAX, limiter=True,
+                        periodic=True, output_list=_before(blast2.OUTPUT_LIST, args.t_end),
+                        stats_dt=blast2.STATS_DT, **common)
+        what = f"two interacting blast waves, {args.n} cells per unit length"
+    elif cmd == "kh":
+        ps = kh.make_kh(args.n, args.layers, args.mach, args.amplitude, args.jitter, args.seed)
+        params = engine(args, dt_min=kh.DT_MIN, dt_max=kh.DT_MAX, limiter=True, periodic=True,
+                        output_list=_before(kh.OUTPUT_LIST, args.t_end), stats_dt=kh.STATS_DT,
+                        **common)
+        what = f"Kelvin-Helmholtz shear layer, Mach {args.mach}, {args.n}^2 x {args.layers}"
+    elif cmd == "noisy-glass":
+        ps = noisy_glass.make_noisy_glass(args.glass, args.n, args.noise, args.seed)
+        params = engine(args, dt_min=noisy_glass.DT_MIN, dt_max=noisy_glass.DT_MAX, limiter=True,
+                        periodic=True, output_list=_before(noisy_glass.OUTPUT_LIST, args.t_end),
+                        stats_dt=noisy_glass.STATS_DT, **common)
+        what = f"noisy glass, noise {args.noise} dx, N={args.n}"
+    else:
+        ps = cold_collapse.make_cold_collapse(args.n, args.thermal_ratio, args.jitter, args.seed)
+        params = engine(args, dt_min=cold_collapse.DT_MIN, dt_max=cold_collapse.DT_MAX,
+                        limiter=True, periodic=False,
+                        output_list=_before(cold_collapse.OUTPUT_LIST, args.t_end),
+                        stats_dt=cold_collapse.STATS_DT, gravity=True, grav_constant=1.0,
+                        softening=cold_collapse.SOFTENING, h_max=cold_collapse.H_MAX, **common)
+        what = f"cold collapse, {args.n} cells over the diameter"
+    write_ic(args.out_ic, ps)
+    write_params(args.out_params, params, what)
+
+
+def _before(times: tuple[float, ...], t_end: float) -> list[float]:
+    return [t for t in times if t < t_end]
