@@ -122,6 +122,8 @@ KINDS = tuple(ERRORS) + ("uniform", "conservation")
 def read_statistics(path: str | Path) -> dict[str, np.ndarray] | None:
     """statistics.txt as columns (docs/formats.md); None if absent or without rows."""
     p = Path(path)
+    if not p.exists():  # a killed run leaves the file under its temporary name
+        p = p.with_name(p.name + ".tmp")
     if not p.exists():
         return None
     lines = p.read_text(encoding="utf-8").splitlines()

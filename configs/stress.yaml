@@ -19,5 +19,5 @@ stress:
   scene_dir: stress
   jitter: 0.05        # the lattices the scenes start from: +-0.05 dx per axis (ics grid --jitter)
   seed: 0
-  timeout: 900        # wall seconds per run; a run killed there is the result "timeout"
+  timeout: 600        # wall seconds per run; a run killed there is the result "timeout"
   nice: 10

@@ -26,7 +26,10 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 def last_statistics_time(path: Path) -> float | None:
-    """Time column of the last row of statistics.txt (the engine flushes each row)."""
+    """Time column of the last row of statistics.txt (the engine flushes each row; while it runs
+    the file may still carry its temporary name, statistics.txt.tmp)."""
+    if not path.exists():
+        path = path.with_name(path.name + ".tmp")
     if not path.exists():
         return None
     rows = [l.split() for l in path.read_text(encoding="utf-8").splitlines()

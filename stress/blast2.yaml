@@ -1,9 +1,9 @@
 # Woodward-Colella interacting blast waves (P = 1000 | 0.01 | 100, rho = 1), mirrored in a
 # periodic tube of length 2 (x = 0 and 1 are symmetry planes, i.e. the reflecting walls).
-# 32 cells per unit length, 12 across (half the cross-section stays wider than the quintic
-# kernel support in the rarefied gas): 9216 particles. t_end 0.038 (the classic).
+# 24 cells per unit length, 12 across (half the cross-section stays wider than the quintic
+# kernel support in the rarefied gas): 6912 particles. t_end 0.038 (the classic).
 title: Two interacting blast waves
-ic: blast2 --n 32 --n-cross 12
+ic: blast2 --n 24 --n-cross 12
 check:
   kind: conservation      # no exact solution: health and conservation only
   # Every scheme here conserves energy and momentum up to the time integration; pu measures
