@@ -394,7 +394,9 @@ def build_report(
 
     body: list[str] = [f"<h1>{html.escape(title)}</h1>"]
     n_failed = sum(r.get("status") != "ok" for r in records)
-    body.append(f"<p>Study <b>{html.escape(study)}</b>: {len(records)} runs, {n_failed} failed. "
+    runs_text = (f"{len(records)} runs, {n_failed} failed" if records or not stress_records
+                 else f"no paper-test runs, {len(stress_records)} stress-suite runs")
+    body.append(f"<p>Study <b>{html.escape(study)}</b>: {runs_text}. "
                 f"Threads per run: {html.escape(prov['threads'])}; CPU: {html.escape(prov['cpu'])}. "
                 f"Generated {html.escape(prov['date'])}.</p>")
     failed_runs = [r for r in records if r.get("status") != "ok"]

@@ -1,0 +1,107 @@
+"""End-to-end test of the stress-suite stage (pipelines/stress.smk, configs/stress_tiny.yaml).
+
+The tiny stress study (du and pu, wendland-c2, three small scenes from pipelines/tests/stress_scenes,
+one of which fails on purpose) runs in a temporary directory in well under a minute; the report's
+stress matrix must match the classification records cell by cell. Dry runs check that the default
+study plans no stress job and configs/stress.yaml plans the whole 6 x 3 x 8 matrix.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
+# A private copy of the engine is used when it exists (so that a rebuild cannot change it mid-run).
+ARENA = next((p for p in (Path("/tmp/stress-arena"), ROOT / "build" / "bin" / "arena") if p.exists()), None)
+
+pytestmark = pytest.mark.skipif(ARENA is None, reason="engine binary not built (build/bin/arena)")
+
+
+def _snakemake(workdir: Path, configfile: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
+    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir),
+           "--configfile", str(configfile), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir)
+
+
+def _config(tmp: Path, name: str) -> Path:
+    cfg = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
+    cfg["engine"] = {"build": False, "binary": str(ARENA), "stamp": "version"}
+    path = tmp / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    work = tmp_path_factory.mktemp("stress_tiny")
+    proc = _snakemake(work, _config(work, "stress_tiny"), "--cores", "1")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = work / "results" / "stress_tiny"
+    records = {}
+    for path in (out / "stress" / "records").rglob("*.json"):
+        rec = json.loads(path.read_text())
+        records[(rec["scene"], rec["scheme"], rec["kernel"])] = rec
+    return out, records
+
+
+def test_records_classify_each_run(tiny):
+    _, records = tiny
+    assert set(records) == {(s, sc, "wendland-c2") for s in ("noh-small", "sod-hard-small", "sedov-fail")
+                            for sc in ("du", "pu")}
+    for scheme in ("du", "pu"):
+        failed = records[("sedov-fail", scheme, "wendland-c2")]
+        assert failed["outcome"] == "failed check"
+        assert failed["time_reached"] == 0
+        assert "dt_min" in failed["explanation"] and "\n" not in failed["explanation"]
+        tube = records[("sod-hard-small", scheme, "wendland-c2")]
+        # the scene's limit (1e-4) is below any real error: a wrong answer with the measured error
+        assert tube["outcome"] == "wrong answer" and tube["error"] > 1e-4
+        assert tube["explanation"].startswith("error ")
+        noh = records[("noh-small", scheme, "wendland-c2")]
+        assert noh["outcome"] in ("ran", "wrong answer") and 0 < noh["error"] < 10
+        assert noh["figures"]["energy_drift"] < 0.02
+
+
+def test_report_matrix_matches_records(tiny):
+    out, records = tiny
+    page = (out / "report" / "index.html").read_text()
+    assert '<h2 id="stress">' in page and (out / "report" / "img" / "stress_matrix.png").stat().st_size > 1000
+    cells = re.findall(r'data-scheme="([^"]+)" data-kernel="([^"]+)" data-scene="([^"]+)" '
+                       r'data-outcome="([^"]+)"[^>]*>([^<]*)<', page)
+    assert len(cells) == len(records)
+    from analysis.stress_matrix import cell_text
+
+    for scheme, kernel, scene, outcome, text in cells:
+        rec = records[(scene, scheme, kernel)]
+        assert outcome == rec["outcome"]
+        assert text.replace("&#x27;", "'") == cell_text(rec)
+    for rec in records.values():  # every failure explained in one line
+        if rec["outcome"] != "ran":
+            assert f"{rec['scene']}/{rec['scheme']}/{rec['kernel']}: {rec['outcome']}" in page
+    with open(out / "stress" / "matrix.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert {(r["scene"], r["scheme"], r["kernel"]): r["outcome"] for r in rows} == {
+        k: v["outcome"] for k, v in records.items()}
+
+
+def test_default_study_plans_no_stress_and_stress_config_plans_the_matrix(tmp_path):
+    default = _snakemake(tmp_path, ROOT / "configs" / "study.yaml", "-n", "--config",
+                         f"engine={{build: false, binary: {ARENA}}}", timeout=300)
+    assert default.returncode == 0, default.stderr[-2000:]
+    assert "stress_run" not in default.stdout
+    full = _snakemake(tmp_path, _config(tmp_path, "stress"), "-n", timeout=300)
+    assert full.returncode == 0, full.stderr[-2000:]
+    counts = dict(re.findall(r"^(stress_\w+)\s+(\d+)", full.stdout, re.M))
+    schemes = len(re.findall(r"^  (\S+)  ", subprocess.run([str(ARENA), "list"], capture_output=True,
+                                                           text=True).stdout.split("kernels:")[0], re.M))
+    assert int(counts["stress_run"]) == schemes * 3 * 8
+    assert int(counts["stress_classify"]) == schemes * 3 * 8
