@@ -527,6 +527,8 @@ def stress_section(records: list[dict[str, Any]], img_dir: Path) -> tuple[str, l
            "engine's health check stopped the run (exit 2) at the time shown; <b>timeout</b>: killed "
            "at the wall limit.</p>",
            '<div class="figs">' + _img("img/stress_matrix.png", "stress matrix") + "</div>",
+           "<p>Scenes (stress/&lt;scene&gt;.yaml says why each limit):</p><ul>"
+           + "".join(f"<li>{html.escape(l)}</li>" for l in sm.scene_lines(records)) + "</ul>",
            sm.matrix_html(records)]
     if fails:
         out.append('<p id="stress-failures"><b>Failures, one line each</b>:</p><ul>'
@@ -535,7 +537,7 @@ def stress_section(records: list[dict[str, Any]], img_dir: Path) -> tuple[str, l
     if walls:
         out.append(f"<p>Engine wall time of the stress runs: {sum(walls):.0f} s in total "
                    f"(longest {max(walls):.0f} s).</p>")
-    lines = ["Stress suite", tally, ""] + [
+    lines = ["Stress suite", tally, ""] + sm.scene_lines(records) + [""] + [
         f"{r['scene']:<15}{r['scheme']:<11}{r['kernel']:<15}{sm.cell_text(r)}" for r in records
     ] + ["", "failures:"] + fails
     return "\n".join(out), lines

@@ -227,7 +227,8 @@ def classify(scene: dict[str, Any], summary: dict[str, Any], run_dir: str | Path
     if figures_note:
         explanation += f" ({figures_note})"
     return {
-        "scene": scene["scene"], "kind": kind, "outcome": outcome,
+        "scene": scene["scene"], "title": scene.get("title") or scene["scene"], "kind": kind,
+        "limits": {k: float(v) for k, v in check.items() if k.startswith("max_")}, "outcome": outcome,
         "explanation": explanation.splitlines()[0] if explanation else "",
         "engine_status": summary.get("status"), "reason": summary.get("reason") or "",
         "time_reached": summary.get("time_reached"), "time_end": summary.get("time_end"),

@@ -150,6 +150,17 @@ def matrix_html(records: list[dict[str, Any]]) -> str:
     return "".join(out)
 
 
+def scene_lines(records: list[dict[str, Any]]) -> list[str]:
+    """One line per scene: name, title, check kind and the limits that define a wrong answer."""
+    out = []
+    for scene in scenes_of(records):
+        rec = next(r for r in records if r["scene"] == scene)
+        limits = ", ".join(f"{k[4:]} <= {v:g}" for k, v in (rec.get("limits") or {}).items())
+        out.append(f"{scene}: {rec.get('title') or scene} (check {rec.get('kind', '?')}"
+                   + (f"; {limits}" if limits else "") + ")")
+    return out
+
+
 def failure_lines(records: list[dict[str, Any]]) -> list[str]:
     """One line per run that did not simply run: label, outcome, explanation."""
     return [f"{r['scene']}/{r['scheme']}/{r['kernel']}: {r['outcome']}: {r.get('explanation') or ''}"

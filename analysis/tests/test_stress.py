@@ -151,3 +151,16 @@ def test_matrix_table_and_failure_lines(tmp_path) -> None:
     assert ">FAILED t=0.25<" in table and ">ran err 0.12<" in table and ">WRONG energy_drift 0.2<" in table
     assert failure_lines(ordered) == ["noh/du/wendland-c2: failed check: health check: u negative at t = 0.25",
                                       "blast2/pu/wendland-c2: wrong answer: energy_drift 0.2 > 0.01"]
+
+
+def test_record_carries_title_and_limits(tmp_path) -> None:
+    from analysis.stress_matrix import scene_lines
+
+    run = tmp_path / "run"
+    summary = _summary(run, snapshots=[])
+    _stats(run, [2.0, 2.0])
+    rec = classify(dict(CONSERVE, title="Two interacting blast waves"), summary, run)
+    rec.update(scheme="pu", kernel="wendland-c2")
+    assert rec["limits"] == {"max_energy_drift": 0.01, "max_momentum_drift": 0.01}
+    assert scene_lines([rec]) == ["blast2: Two interacting blast waves (check conservation; "
+                                  "energy_drift <= 0.01, momentum_drift <= 0.01)"]
