@@ -8,6 +8,8 @@
 #include <iostream>
 
 #include "core/errors.hpp"
+#include "restart/restart_file.hpp"
+#include "restart/termination.hpp"
 #include "sim/run.hpp"
 
 int main(int argc, char** argv) {
@@ -20,7 +22,10 @@ int main(int argc, char** argv) {
   int threads = 0;
   std::vector<std::string> overrides;
   bool quiet = false;
-  run->add_option("params", parameter_file, "YAML parameter file")->required();
+  std::string restart_dir;
+  run->add_option("params", parameter_file, "YAML parameter file (default with --restart: the interrupted run's)");
+  run->add_option("--restart", restart_dir, "Continue the run whose restart files are in DIR")
+      ->check(CLI::ExistingDirectory);
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
   run->add_option("--set", overrides, "Override a parameter: Section.key=value (repeatable)");
   run->add_flag("--quiet", quiet, "Only warnings and errors");
@@ -45,9 +50,21 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   if (quiet) spdlog::set_level(spdlog::level::warn);
   if (threads > 0) omp_set_num_threads(threads);
+  if (*run && parameter_file.empty() && restart_dir.empty()) {
+    std::cerr << "run: a parameter file (or --restart DIR) is required\n";
+    return arena::exit_input_error;
+  }
+  arena::install_termination_handler();
   try {
+    if (!restart_dir.empty() && parameter_file.empty()) {
+      const auto header = arena::read_restart(restart_dir).get_header();
+      parameter_file = header.parameter_file;
+      overrides.insert(overrides.begin(), header.overrides.begin(), header.overrides.end());
+    }
     auto file = arena::ParameterFile::load(parameter_file, overrides);
     auto config = arena::read_run_config(file);
+    config.overrides = overrides;
+    if (!restart_dir.empty()) config.resume_from = config.restart_dir = restart_dir;
     spdlog::info("arena {} (commit {}): {} with {} on {} threads", ARENA_VERSION, ARENA_GIT_COMMIT, config.scheme,
                  config.kernel, omp_get_max_threads());
     arena::run_simulation(file, config);
@@ -58,6 +75,9 @@ int main(int argc, char** argv) {
   } catch (const arena::NumericalError& e) {
     spdlog::error("{}", e.what());
     return arena::exit_numerical_error;
+  } catch (const arena::Interrupted& e) {
+    spdlog::warn("{}", e.what());
+    return arena::exit_interrupted;
   }
   return 0;
 }

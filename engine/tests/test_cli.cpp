@@ -6,60 +6,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/hdf5_io.hpp"
-#include "sim_helpers.hpp"
+#include "cli_helpers.hpp"
 
 using namespace arena;
+using namespace arena::test;
 
 namespace {
-
-struct Outcome {
-  int exit_code;
-  std::string stderr_text;
-};
-
-Outcome run_arena(const std::string& arguments) {
-  const std::string err = test::temporary_directory("cli-stderr") + "/stderr.txt";
-  const bool is_run = arguments.rfind("run ", 0) == 0;
-  const std::string command =
-      std::string(ARENA_BINARY) + " " + arguments + (is_run ? " --quiet" : "") + " > /dev/null 2> " + err;
-  const int status = std::system(command.c_str());
-  std::ifstream in(err);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WEXITSTATUS(status), text.str()};
-}
-
-int count_lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
-
-// A small valid IC in SWIFT's snapshot layout, with a hook to spoil one field.
-void write_ic(const std::string& path, const std::function<void(SnapshotData&)>& spoil = {}) {
-  const auto ic = test::lattice(6);
-  SnapshotData data;
-  data.box = ic.box;
-  data.ids = ic.id;
-  auto scalar = [&](const std::string& name, const std::vector<double>& values) {
-    data.fields.push_back({name, "", {}, 1, values});
-  };
-  auto vector = [&](const std::string& name, const std::vector<Vec3>& values) {
-    SnapshotData::Field field{name, "", {}, 3, {}};
-    for (const auto& v : values) field.values.insert(field.values.end(), {v.x, v.y, v.z});
-    data.fields.push_back(field);
-  };
-  vector("Coordinates", ic.x);
-  vector("Velocities", ic.v);
-  scalar("Masses", ic.m);
-  scalar("SmoothingLength", ic.h);
-  scalar("InternalEnergy", ic.u);
-  if (spoil) spoil(data);
-  write_snapshot(path, data);
-}
-
-std::vector<double>& field(SnapshotData& data, const std::string& name) {
-  for (auto& f : data.fields)
-    if (f.name == name) return f.values;
-  throw std::runtime_error("no field " + name);
-}
 
 struct Case {
   std::string dir, params, ic, output;
@@ -191,4 +143,47 @@ TEST(Cli, TimeStepBelowDtMinExitsTwo) {
   std::stringstream text;
   text << summary.rdbuf();
   EXPECT_NE(text.str().find("\"status\": \"failed\""), std::string::npos);
+}
+
+// A numerical failure: exit 2, one line naming the check, the particles and the time, a failed
+// summary, and two diagnostic snapshots: the state the check saw and the last good one.
+void expect_numerical_failure(const Case& c, const std::string& arguments, const std::string& must_mention) {
+  const auto outcome = run_arena("run " + c.params + " " + arguments);
+  EXPECT_EQ(outcome.exit_code, 2) << outcome.stderr_text;
+  EXPECT_EQ(count_lines(outcome.stderr_text), 1) << outcome.stderr_text;
+  EXPECT_NE(outcome.stderr_text.find(must_mention), std::string::npos) << outcome.stderr_text;
+  EXPECT_NE(outcome.stderr_text.find(" at t = "), std::string::npos) << outcome.stderr_text;
+  const auto summary = read_text(c.output + "/run_summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find(must_mention), std::string::npos) << summary;
+  const auto failed = snapshot_bytes(c.output + "/snap_failed.hdf5");
+  const auto last_good = snapshot_bytes(c.output + "/snap_last_good.hdf5");
+  EXPECT_FALSE(failed.datasets.empty());
+  EXPECT_FALSE(last_good.datasets.empty());
+  EXPECT_EQ(failed.datasets.size(), last_good.datasets.size());
+  EXPECT_FALSE(failed == last_good) << "the last good state should be the one before the failing step";
+  for (const auto& entry : std::filesystem::directory_iterator(c.output))
+    EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+}
+
+TEST(Cli, HugeInternalEnergyFailsTheAccelerationCheckNamingTheParticles) {
+  auto c = make_case("hugeu");
+  write_ic(c.ic, [](SnapshotData& d) { field(d, "InternalEnergy")[100] = 1e307; });
+  expect_numerical_failure(c, "", "acceleration not finite for");
+  const auto outcome = read_text(c.output + "/run_summary.json");
+  EXPECT_NE(outcome.find("particles (ids "), std::string::npos) << outcome;
+}
+
+TEST(Cli, EnergyDriftBeyondTheBoundExitsTwo) {
+  auto c = make_case("edrift", "Health: {max_energy_drift: 1.0e-13}\n");
+  write_ic(c.ic, {}, stirred_box(6));
+  expect_numerical_failure(c, "--set TimeIntegration.time_end=0.05", "total energy drifted");
+}
+
+TEST(Cli, MassDriftBeyondTheBoundExitsTwo) {
+  // A hot spot puts neighbours on different steps, where MFV's one-sided fluxes exchange mass
+  // unequally (PHYSICS.md 2.7).
+  auto c = make_case("mdrift", "Health: {max_mass_drift: 1.0e-12}\n");
+  write_ic(c.ic, {}, stirred_box(6, 300.0));
+  expect_numerical_failure(c, "--set TimeIntegration.time_end=0.05 --set Scheme.name=gizmo-mfv", "total mass drifted");
 }

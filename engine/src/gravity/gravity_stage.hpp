@@ -11,6 +11,7 @@
 
 #include "core/particle.hpp"
 #include "gravity/tree_gravity.hpp"
+#include "restart/restart_file.hpp"
 #include "sim/run_config.hpp"
 
 namespace arena {
@@ -39,10 +40,10 @@ class GravityStage {
       order_changed = order_changed || ids_[i] != parts[i].id;
       ids_[i] = parts[i].id;
     }
-    if (order_changed) solver_.build(positions_, masses_);
+    if (order_changed) build();
     else {
       solver_.refit(positions_, masses_);
-      if (solver_.looseness() > 1.3) solver_.build(positions_, masses_);
+      if (solver_.looseness() > 1.3) build();
     }
     targets_.clear();
     for (std::size_t i = 0; i < n; ++i)
@@ -65,12 +66,36 @@ class GravityStage {
 
   std::size_t interactions() const { return interactions_; }
 
+  // A restarted run rebuilds the tree from the positions and masses of the last build and then
+  // refits as the interrupted run did, so that both open the same nodes (bit-identical forces).
+  void save(RestartWriter& out) const {
+    out.put_vector(ids_);
+    out.put_vector(build_positions_);
+    out.put_vector(build_masses_);
+    out.put(interactions_);
+  }
+  void restore(RestartReader& in) {
+    ids_ = in.get_vector<std::uint64_t>();
+    build_positions_ = in.get_vector<Vec3>();
+    build_masses_ = in.get_vector<double>();
+    interactions_ = in.get<std::size_t>();
+    if (!build_positions_.empty()) solver_.build(build_positions_, build_masses_);
+  }
+
  private:
+  void build() {
+    solver_.build(positions_, masses_);
+    build_positions_ = positions_;
+    build_masses_ = masses_;
+  }
+
   gravity::TreeGravity solver_;
   double eta_, softening_;
   std::vector<Vec3> positions_, acc_;
   std::vector<double> masses_, pot_, previous_;  // previous_: |a_grav| of the last evaluation
   std::vector<std::uint64_t> ids_;
+  std::vector<Vec3> build_positions_;
+  std::vector<double> build_masses_;
   std::vector<std::size_t> targets_;
   std::size_t interactions_ = 0;
 };

@@ -163,8 +163,12 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
   {
     Handle file{H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
     if (file.id < 0) throw InputError(path + ": cannot create the snapshot file");
+    // No modification times in the object headers: the same state gives the same bytes (issue 8).
+    Handle gcpl{H5Pcreate(H5P_GROUP_CREATE), H5Pclose}, dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+    H5Pset_obj_track_times(gcpl.id, false);
+    H5Pset_obj_track_times(dcpl.id, false);
     {
-      Handle header{H5Gcreate2(file.id, "Header", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle header{H5Gcreate2(file.id, "Header", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       const double box[3] = {data.box.size.x, data.box.size.y, data.box.size.z};
       write_attribute(header.id, "BoxSize", H5T_NATIVE_DOUBLE, box, 3);
       unsigned counts[7] = {static_cast<unsigned>(n), 0, 0, 0, 0, 0, 0};
@@ -192,7 +196,7 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
       write_int(header.id, "Periodic", data.box.periodic ? 1 : 0);
     }
     for (const char* name : {"Units", "InternalCodeUnits"}) {
-      Handle units{H5Gcreate2(file.id, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle units{H5Gcreate2(file.id, name, H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       write_double(units.id, "Unit mass in cgs (U_M)", 1.0);
       write_double(units.id, "Unit length in cgs (U_L)", 1.0);
       write_double(units.id, "Unit time in cgs (U_t)", 1.0);
@@ -200,7 +204,7 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
       write_double(units.id, "Unit temperature in cgs (U_T)", 1.0);
     }
     {
-      Handle cosmology{H5Gcreate2(file.id, "Cosmology", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle cosmology{H5Gcreate2(file.id, "Cosmology", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       write_int(cosmology.id, "Cosmological run", 0);
       for (const char* key : {"Omega_m", "Omega_b", "Omega_lambda", "Omega_r", "Omega_k", "Omega_nu_0", "w_0", "w_a",
                               "H0 [internal units]", "Redshift"})
@@ -211,14 +215,14 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
       write_double(cosmology.id, "T_CMB_0 [K]", 0.0);
     }
     {
-      Handle policy{H5Gcreate2(file.id, "Policy", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle policy{H5Gcreate2(file.id, "Policy", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       write_int(policy.id, "hydro", 1);
       write_int(policy.id, "self gravity",
                 data.parameters.contains("Gravity.enabled") && data.parameters.at("Gravity.enabled") == "true");
       write_int(policy.id, "cosmological integration", 0);
     }
     {
-      Handle scheme{H5Gcreate2(file.id, "HydroScheme", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle scheme{H5Gcreate2(file.id, "HydroScheme", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       write_string(scheme.id, "Scheme", data.scheme_description);
       write_string(scheme.id, "Scheme name", data.scheme);
       write_string(scheme.id, "Kernel function", data.kernel);
@@ -230,7 +234,7 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
       write_int(scheme.id, "Dimension", 3);
     }
     {
-      Handle parameters{H5Gcreate2(file.id, "Parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle parameters{H5Gcreate2(file.id, "Parameters", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       for (const auto& [key, value] : data.parameters) {
         std::string swift_key = key;
         if (const auto dot = swift_key.find('.'); dot != std::string::npos) swift_key[dot] = ':';
@@ -238,18 +242,18 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
       }
     }
     {
-      Handle code{H5Gcreate2(file.id, "Code", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+      Handle code{H5Gcreate2(file.id, "Code", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
       write_string(code.id, "Code", "SPH Arena");
       write_string(code.id, "Git Revision", data.git_commit);
       write_string(code.id, "Git Branch", "main");
       write_string(code.id, "HDF5 library version", H5_VERS_INFO);
     }
-    Handle group{H5Gcreate2(file.id, "PartType0", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+    Handle group{H5Gcreate2(file.id, "PartType0", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose};
     {
       const hsize_t dims[1] = {n};
       Handle space{H5Screate_simple(1, dims, nullptr), H5Sclose};
       Handle dataset{
-          H5Dcreate2(group.id, "ParticleIDs", H5T_NATIVE_UINT64, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+          H5Dcreate2(group.id, "ParticleIDs", H5T_NATIVE_UINT64, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
           H5Dclose};
       H5Dwrite(dataset.id, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.ids.data());
       write_unit_attributes(dataset.id, units::none, "Unique IDs of the particles");
@@ -258,7 +262,7 @@ void write_snapshot(const std::string& path, const SnapshotData& data) {
       const hsize_t dims[2] = {n, static_cast<hsize_t>(field.components)};
       Handle space{H5Screate_simple(field.components == 1 ? 1 : 2, dims, nullptr), H5Sclose};
       Handle dataset{
-          H5Dcreate2(group.id, field.name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+          H5Dcreate2(group.id, field.name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
           H5Dclose};
       if (dataset.id < 0 ||
           H5Dwrite(dataset.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, field.values.data()) < 0)

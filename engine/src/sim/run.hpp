@@ -15,8 +15,9 @@ struct SchemeEntry {
 std::vector<SchemeEntry> known_schemes();
 std::vector<std::string> known_kernels();
 
-// Reads the scheme's parameters, rejects unknown keys, reads the ICs and runs. Throws InputError
-// (nothing written) or NumericalError (diagnostics written).
+// Reads the scheme's parameters, rejects unknown keys, reads the ICs (or the restart file of
+// config.resume_from) and runs. Throws InputError (nothing written), NumericalError (diagnostics
+// written) or Interrupted (restart file written).
 void run_simulation(ParameterFile& file, const RunConfig& config);
 
 // One instantiation; defined in sim/run_typed.hpp, instantiated per scheme in sim/instances/.

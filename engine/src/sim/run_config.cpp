@@ -46,7 +46,14 @@ RunConfig read_run_config(ParameterFile& file) {
   c.gravity_relative_tolerance = file.get_double("Gravity.relative_opening_tolerance", c.gravity_relative_tolerance);
   c.gravity_max_opening_angle = file.get_double("Gravity.max_opening_angle", c.gravity_max_opening_angle);
   c.max_energy_drift = file.get_double("Health.max_energy_drift", 0.0);
+  c.max_mass_drift = file.get_double("Health.max_mass_drift", 0.0);
+  c.max_momentum_drift = file.get_double("Health.max_momentum_drift", 0.0);
   c.max_h_at_bounds_fraction = file.get_double("Health.max_h_at_bounds_fraction", c.max_h_at_bounds_fraction);
+  c.restarts = file.get_bool("Restarts.enabled", c.restarts);
+  c.restart_delta_wall_seconds = file.get_double("Restarts.delta_wall_seconds", c.restart_delta_wall_seconds);
+  const auto restart_dir = file.get_string("Restarts.directory", "");  // "": output_dir/restart
+  c.restart_dir = restart_dir.empty() ? c.output_dir + "/restart" : file.resolve_path(restart_dir);
+  c.restart_keep = file.get_bool("Restarts.keep_at_end", c.restart_keep);
 
   const auto& path = file.path();
   auto check = [&](bool ok, const std::string& key, const std::string& what) {
@@ -65,6 +72,10 @@ RunConfig read_run_config(ParameterFile& file) {
   check(c.quench_damping_time >= 0, "Relaxation.quench_damping_time", "must not be negative");
   check(!c.gravity || c.gravity_softening > 0, "Gravity.softening", "must be positive");
   check(!c.gravity || (c.gravity_theta > 0 && c.gravity_theta < 1.5), "Gravity.opening_angle", "must be in (0, 1.5)");
+  check(c.restart_delta_wall_seconds >= 0, "Restarts.delta_wall_seconds", "must not be negative");
+  check(c.max_energy_drift >= 0, "Health.max_energy_drift", "must not be negative");
+  check(c.max_mass_drift >= 0, "Health.max_mass_drift", "must not be negative");
+  check(c.max_momentum_drift >= 0, "Health.max_momentum_drift", "must not be negative");
   check(c.gravity_relative_tolerance >= 0, "Gravity.relative_opening_tolerance", "must not be negative");
   for (double t : c.output_list)
     check(t >= c.time_begin && t <= c.time_end, "Snapshots.output_list", "times must lie within the run");

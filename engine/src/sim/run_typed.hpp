@@ -3,6 +3,7 @@
 
 #include "core/errors.hpp"
 #include "io/hdf5_io.hpp"
+#include "restart/restart_file.hpp"
 #include "sim/run.hpp"
 #include "sim/simulation.hpp"
 
@@ -12,6 +13,20 @@ template <class S, class K>
 void run_typed(ParameterFile& file, const RunConfig& config) {
   const auto params = S::read_params(file);
   file.check_unknown();
+  if (!config.resume_from.empty()) {
+    auto restart = read_restart(config.resume_from);
+    const auto header = restart.get_header();
+    if (header.scheme != S::name || header.kernel != K::name)
+      throw InputError(restart.origin() + ": written by a " + header.scheme + "/" + header.kernel + " run, not " +
+                       std::string(S::name) + "/" + std::string(K::name));
+    InitialConditions ic;
+    ic.box = restart.get<Box>();
+    Simulation<S, K> simulation(config, params, ic, file.resolved());
+    simulation.restore(restart);
+    spdlog::info("continuing from {} at t = {} (step {})", restart.origin(), header.time, header.steps);
+    simulation.run();
+    return;
+  }
   const auto ic = read_initial_conditions(config.ic_file, config.periodic);
   for (std::size_t i = 0; i < ic.x.size(); ++i) {
     const double H = K::gamma * ic.h[i] * config.smoothing_length_scaling;

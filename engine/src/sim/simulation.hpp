@@ -25,6 +25,8 @@
 #include "hydro/scheme_concept.hpp"
 #include "io/hdf5_io.hpp"
 #include "neighbours/tree.hpp"
+#include "restart/restart_file.hpp"
+#include "restart/termination.hpp"
 #include "sim/run_config.hpp"
 #include "sim/statistics.hpp"
 #include "time/timeline.hpp"
@@ -72,24 +74,125 @@ class Simulation {
   double time() const { return timeline_.time(ti_current_); }
   bool finished() const { return ti_current_ >= max_ticks; }
 
-  // Runs to the end, writing snapshots, statistics and run_summary.json. Throws NumericalError
-  // after writing the failure's diagnostics.
+  // Runs to the end (from the start, or on from restore()), writing snapshots, statistics,
+  // restart files and run_summary.json. Throws NumericalError after writing the failure's
+  // diagnostics, and Interrupted after a SIGTERM, once the restart file is written.
   void run() {
     std::filesystem::create_directories(config_.output_dir);
     const auto start = clock::now();
     try {
-      initialise();
-      while (!finished()) step();
+      if (resumed_) {
+        if (!statistics_.resume(config_.output_dir + "/statistics.txt", statistics_offset_))
+          throw InputError(config_.output_dir + "/statistics.txt: missing; cannot continue the restarted run");
+      } else {
+        initialise();
+      }
+      last_restart_ = clock::now();
+      while (!finished()) {
+        step();
+        if (termination_requested()) {
+          if (!finished()) write_restart_file(start);
+          throw Interrupted("stopped by SIGTERM at t = " + number(time()) + " after step " +
+                            std::to_string(summary_.steps) + "; continue with: arena run --restart " +
+                            config_.restart_dir);
+        }
+        if (!finished() && restart_due()) write_restart_file(start);
+      }
     } catch (const NumericalError& e) {
       summary_.status = "failed";
       summary_.reason = e.what();
       finish_summary(start);
-      write_snapshot_file(config_.output_dir + "/" + config_.snapshot_basename + "_failed.hdf5");
+      write_failure_snapshots();
+      write_run_summary(config_.output_dir + "/run_summary.json", summary_);
+      throw;
+    } catch (const Interrupted& e) {
+      summary_.status = "interrupted";
+      summary_.reason = e.what();
+      finish_summary(start);
       write_run_summary(config_.output_dir + "/run_summary.json", summary_);
       throw;
     }
+    statistics_.close();
     finish_summary(start);
     write_run_summary(config_.output_dir + "/run_summary.json", summary_);
+    if (config_.restarts && !config_.restart_keep) remove_restart_files();
+  }
+
+  // ---- restart files (issue 8) ----------------------------------------------------------------
+  // Everything the next step reads. The tree is rebuilt from the positions of its last build and
+  // refitted, which reproduces the interrupted run's tree exactly; so the continued run is
+  // bit-identical to an uninterrupted one at the same thread count.
+  void save_state(RestartWriter& out, double wall_seconds) const {
+    out.put_header({std::filesystem::absolute(config_.parameter_file).string(), config_.overrides,
+                    std::string(S::name), std::string(K::name), ARENA_GIT_COMMIT, time(), summary_.steps});
+    out.put(box_);
+    out.put<std::uint64_t>(sizeof(Part));
+    out.put<std::uint64_t>(parameters_.size());
+    for (const auto& [key, value] : parameters_) out.put_string(key), out.put_string(value);
+    out.put(ti_current_), out.put(ti_drift_), out.put<std::uint64_t>(next_output_), out.put(snapshot_count_);
+    out.put(snapshot_time_), out.put(next_statistics_time_), out.put(previous_step_time_);
+    out.put(initial_totals_), out.put(have_initial_totals_), out.put(rebuild_distance2_), out.put(needs_rebuild_);
+    out.put<std::uint64_t>(active_count_);
+    out.put(summary_.steps), out.put(summary_.particle_updates), out.put(summary_.density_pairs);
+    out.put(summary_.force_pairs), out.put(summary_.tree_rebuilds), out.put(summary_.h_iterations);
+    out.put(wall_seconds);
+    out.put<std::uint64_t>(summary_.phases.size());
+    for (const auto& [name, seconds] : summary_.phases) out.put_string(name), out.put(seconds);
+    out.put<std::uint64_t>(summary_.snapshots.size());
+    for (const auto& name : summary_.snapshots) out.put_string(name);
+    out.put(statistics_.offset());
+    out.put_vector(parts_);
+    out.put_vector(x_at_build_);
+    out.put(gravity_.has_value());
+    if (gravity_) gravity_->save(out);
+  }
+
+  // Continues from a reader positioned after the header and the box (see run_typed).
+  void restore(RestartReader& in) {
+    auto fail = [&](const std::string& what) { throw InputError(in.origin() + ": " + what); };
+    if (in.get<std::uint64_t>() != sizeof(Part)) fail("written by a different build of arena");
+    std::map<std::string, std::string> saved;
+    for (auto n = in.get<std::uint64_t>(); n > 0; --n) {
+      auto key = in.get_string();
+      saved[key] = in.get_string();
+    }
+    for (const auto& [key, value] : parameters_)
+      if (saved.contains(key) && saved[key] != value)
+        spdlog::warn("{}: {} was {} and is now {}: the continued run differs from an uninterrupted one", in.origin(),
+                     key, saved[key], value);
+    ti_current_ = in.get<IntegerTime>(), ti_drift_ = in.get<IntegerTime>();
+    next_output_ = in.get<std::uint64_t>(), snapshot_count_ = in.get<int>();
+    snapshot_time_ = in.get<double>(), next_statistics_time_ = in.get<double>();
+    previous_step_time_ = in.get<double>();
+    initial_totals_ = in.get<Totals>(), have_initial_totals_ = in.get<bool>();
+    rebuild_distance2_ = in.get<double>(), needs_rebuild_ = in.get<bool>();
+    active_count_ = in.get<std::uint64_t>();
+    summary_.steps = in.get<std::uint64_t>(), summary_.particle_updates = in.get<std::uint64_t>();
+    summary_.density_pairs = in.get<std::uint64_t>(), summary_.force_pairs = in.get<std::uint64_t>();
+    summary_.tree_rebuilds = in.get<std::uint64_t>(), summary_.h_iterations = in.get<std::uint64_t>();
+    wall_before_ = in.get<double>();
+    for (auto n = in.get<std::uint64_t>(); n > 0; --n) {
+      auto name = in.get_string();
+      summary_.phases[name] = in.get<double>();
+    }
+    for (auto n = in.get<std::uint64_t>(); n > 0; --n) summary_.snapshots.push_back(in.get_string());
+    statistics_offset_ = in.get<long>();
+    parts_ = in.get_vector<Part>();
+    x_at_build_ = in.get_vector<Vec3>();
+    if (in.get<bool>() != gravity_.has_value()) fail("Gravity.enabled differs from the interrupted run");
+    if (gravity_) gravity_->restore(in);
+    summary_.num_particles = parts_.size();
+    positions_ = x_at_build_;
+    supports_.resize(parts_.size());
+    for (std::size_t i = 0; i < parts_.size(); ++i) supports_[i] = K::gamma * parts_[i].h;
+    tree_.build(positions_, supports_, box_);
+    refit_tree();
+    leaf_of_.resize(parts_.size());
+    for (const auto leaf : tree_.leaves())
+      for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i) leaf_of_[i] = leaf;
+    leaf_min_bin_.assign(tree_.nodes().size(), 0);
+    for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
+    resumed_ = true;
   }
 
   // The t = 0 evaluation of PHYSICS.md 3.2: everyone in bin 0, densities, forces, first steps.
@@ -97,6 +200,7 @@ class Simulation {
     ti_current_ = 0;
     rebuild_tree();
     collect_active();
+    remember_active();
     density_stage();
     for (auto& p : parts_) S::after_first_density(p);
     force_stage();
@@ -114,6 +218,7 @@ class Simulation {
     ti_current_ = ti_next;
     update_tree();
     collect_active();
+    remember_active();
     density_stage();
     force_stage();
     finish_step();
@@ -125,6 +230,51 @@ class Simulation {
 
  private:
   using clock = std::chrono::steady_clock;
+
+  bool restart_due() const {
+    return config_.restarts &&
+           clock::now() - last_restart_ >= std::chrono::duration<double>(config_.restart_delta_wall_seconds);
+  }
+
+  void write_restart_file(clock::time_point start) {
+    const auto t0 = omp_get_wtime();
+    RestartWriter out;
+    save_state(out, wall_before_ + std::chrono::duration<double>(clock::now() - start).count());
+    write_restart(config_.restart_dir, out);
+    last_restart_ = clock::now();
+    phase("restart") += omp_get_wtime() - t0;
+  }
+
+  void remove_restart_files() const {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    for (const char* name : {"restart.bin", "restart.prev.bin", "restart.bin.tmp"})
+      fs::remove(fs::path(config_.restart_dir) / name, ec);
+    if (fs::is_directory(config_.restart_dir, ec) && fs::is_empty(config_.restart_dir, ec))
+      fs::remove(config_.restart_dir, ec);
+  }
+
+  // ---- diagnostics of a failure -------------------------------------------------------------
+  // Only the active particles (and those the limiter wakes) change after the drift, so a copy of
+  // them is the state the failing step started from, at O(active) cost per step.
+  void remember_active() {
+    last_good_.clear();
+    for (const auto leaf : active_leaves_) {
+      const auto& node = tree_.nodes()[leaf];
+      for (auto i = node.begin; i < node.end; ++i)
+        if (is_active(parts_[i])) last_good_.emplace_back(i, parts_[i]);
+    }
+  }
+
+  // <base>_failed.hdf5: the state as the failed check saw it; <base>_last_good.hdf5: the state the
+  // failing step started from (every check passed), drifted to the time of the failure.
+  void write_failure_snapshots() {
+    const std::string base = config_.output_dir + "/" + config_.snapshot_basename;
+    write_snapshot_file(base + "_failed.hdf5", time());
+    for (auto it = last_good_.rbegin(); it != last_good_.rend(); ++it) parts_[it->first] = it->second;
+    write_snapshot_file(base + "_last_good.hdf5", time());
+  }
+
   // Times and energies in messages: enough digits to tell 1e-9 from 0.
   static std::string number(double value) {
     char text[32];
@@ -569,6 +719,7 @@ class Simulation {
     const double tb = timeline_.time_base();
     for (const auto j : woken) {
       Part& p = parts_[j];
+      last_good_.emplace_back(j, p);
       const auto bin = static_cast<TimeBin>(p.wake_bin + 2);
       p.wake_bin = 0;
       if (bin >= p.time_bin) continue;
@@ -624,28 +775,41 @@ class Simulation {
   }
 
   // ---- health checks (issue 8; PHYSICS.md pitfalls) ------------------------------------------
+  // Every active particle against every check; the first failing check is reported with the ids
+  // of (up to 8 of) the particles that fail it.
   void check_health(const std::vector<std::uint32_t>& active) const {
+    static constexpr const char* checks[] = {"position or velocity not finite", "acceleration not finite",
+                                             "mass not positive", "density not positive and finite",
+                                             "internal energy negative or not finite",
+                                             "smoothing length not positive and finite"};
+    constexpr int num_checks = std::size(checks);
     std::size_t at_h_max = 0;
+    int first_failed = num_checks;
+    std::vector<std::uint64_t> ids;
+    std::size_t count = 0;
     for (const auto i : active) {
       const Part& p = parts_[i];
       const double u = S::internal_energy(p);
-      const char* failed = nullptr;
-      if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z))
-        failed = "position or velocity not finite";
-      else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z))
-        failed = "acceleration not finite";
-      else if (!(p.m > 0))
-        failed = "mass not positive";
-      else if (!(p.rho > 0) || !std::isfinite(p.rho))
-        failed = "density not positive and finite";
-      else if (!(u >= 0) || !std::isfinite(u))
-        failed = "internal energy negative or not finite";
-      else if (!(p.h > 0) || !std::isfinite(p.h))
-        failed = "smoothing length not positive and finite";
-      if (failed)
-        throw NumericalError(std::string("health check: ") + failed + " for particle " + std::to_string(p.id) +
-                             " at t = " + number(time()));
+      int failed = num_checks;
+      if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z)) failed = 0;
+      else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z + p.a_grav.x + p.a_grav.y + p.a_grav.z)) failed = 1;
+      else if (!(p.m > 0)) failed = 2;
+      else if (!(p.rho > 0) || !std::isfinite(p.rho)) failed = 3;
+      else if (!(u >= 0) || !std::isfinite(u)) failed = 4;
+      else if (!(p.h > 0) || !std::isfinite(p.h)) failed = 5;
+      if (failed < first_failed) first_failed = failed, ids.clear(), count = 0;
+      if (failed < num_checks && failed == first_failed) {
+        ++count;
+        if (ids.size() < 8) ids.push_back(p.id);
+      }
       if (p.h >= config_.h_solver.h_max) ++at_h_max;
+    }
+    if (first_failed < num_checks) {
+      std::string list;
+      for (const auto id : ids) list += (list.empty() ? "" : ", ") + std::to_string(id);
+      throw NumericalError(std::string("health check: ") + checks[first_failed] + " for " + std::to_string(count) +
+                           (count == 1 ? " particle (id " : " particles (ids ") + list +
+                           (count > ids.size() ? ", ..." : "") + ") at t = " + number(time()));
     }
     if (at_h_max > std::max<double>(8.0, config_.max_h_at_bounds_fraction * parts_.size()))
       throw NumericalError("health check: " + std::to_string(at_h_max) +
@@ -677,14 +841,14 @@ class Simulation {
     std::snprintf(name, sizeof name, "_%04d.hdf5", snapshot_count_++);
     const std::string file = config_.snapshot_basename + name;
     snapshot_time_ = t;
-    write_snapshot_file(config_.output_dir + "/" + file);
+    write_snapshot_file(config_.output_dir + "/" + file, t);
     summary_.snapshots.push_back(file);
   }
 
-  void write_snapshot_file(const std::string& path) {
+  void write_snapshot_file(const std::string& path, double t) {
     const auto start = omp_get_wtime();
     SnapshotData data;
-    data.time = snapshot_time_;
+    data.time = t;
     data.box = box_;
     data.scheme = std::string(S::name);
     data.scheme_description = std::string(S::description);
@@ -732,19 +896,18 @@ class Simulation {
   }
 
   // ---- statistics -------------------------------------------------------------------------
+  bool conservation_checked() const {
+    return config_.max_energy_drift > 0 || config_.max_mass_drift > 0 || config_.max_momentum_drift > 0;
+  }
+
   void record_statistics(bool force) {
     const double t = time();
-    if (!force && (config_.statistics_delta_time <= 0 || t < next_statistics_time_)) return;
+    const bool row = force || (config_.statistics_delta_time > 0 && t >= next_statistics_time_);
+    if (!row && !(have_initial_totals_ && conservation_checked())) return;
+    if (!row) return check_conservation(totals_now(), t);
     if (config_.statistics_delta_time > 0)
       while (next_statistics_time_ <= t) next_statistics_time_ += config_.statistics_delta_time;
-    Totals totals;
-    for (const auto& p : parts_) {
-      totals.mass += p.m;
-      totals.momentum += p.m * p.v;
-      totals.kinetic += 0.5 * p.m * norm2(p.v);
-      totals.thermal += p.m * S::internal_energy(p);
-      totals.potential += 0.5 * p.m * p.potential;
-    }
+    Totals totals = totals_now();
     totals.step = summary_.steps;
     totals.time = t;
     totals.dt = t - previous_step_time_;
@@ -754,12 +917,36 @@ class Simulation {
     if (!have_initial_totals_) {
       initial_totals_ = totals;
       have_initial_totals_ = true;
-    } else if (config_.max_energy_drift > 0) {
-      const double e0 = initial_totals_.total(), e = totals.total();
-      if (std::abs(e - e0) > config_.max_energy_drift * std::abs(e0))
-        throw NumericalError("health check: total energy drifted from " + number(e0) + " to " +
-                             number(e) + " at t = " + number(t));
+    } else {
+      check_conservation(totals, t);
     }
+  }
+
+  Totals totals_now() const {
+    Totals totals;
+    for (const auto& p : parts_) {
+      totals.mass += p.m;
+      totals.momentum += p.m * p.v;
+      totals.momentum_scale += p.m * norm(p.v);
+      totals.kinetic += 0.5 * p.m * norm2(p.v);
+      totals.thermal += p.m * S::internal_energy(p);
+      totals.potential += 0.5 * p.m * p.potential;
+    }
+    return totals;
+  }
+
+  void check_conservation(const Totals& totals, double t) const {
+    auto drifted = [&](const char* what, double bound, double before, double now, double scale) {
+      if (bound > 0 && std::abs(now - before) > bound * scale)
+        throw NumericalError(std::string("health check: total ") + what + " drifted from " + number(before) +
+                             " to " + number(now) + " (bound " + number(bound) + " relative) at t = " + number(t));
+    };
+    drifted("energy", config_.max_energy_drift, initial_totals_.total(), totals.total(),
+            std::abs(initial_totals_.total()));
+    drifted("mass", config_.max_mass_drift, initial_totals_.mass, totals.mass, initial_totals_.mass);
+    const double scale = std::max({initial_totals_.momentum_scale, totals.momentum_scale, 1e-300});
+    for (int a = 0; a < 3; ++a)
+      drifted("momentum", config_.max_momentum_drift, initial_totals_.momentum[a], totals.momentum[a], scale);
   }
 
   void log_progress() {
@@ -773,7 +960,7 @@ class Simulation {
   }
 
   void finish_summary(clock::time_point start) {
-    summary_.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
+    summary_.wall_seconds = wall_before_ + std::chrono::duration<double>(clock::now() - start).count();
     summary_.pair_interactions = summary_.density_pairs + summary_.force_pairs;
     summary_.peak_memory_mb = peak_memory_mb();
     summary_.time_reached = time();
@@ -814,7 +1001,11 @@ class Simulation {
   bool have_initial_totals_ = false;
   std::optional<GravityStage> gravity_;
   RunSummary summary_;
-  clock::time_point run_start_ = clock::now(), last_log_ = clock::now();
+  clock::time_point run_start_ = clock::now(), last_log_ = clock::now(), last_restart_ = clock::now();
+  std::vector<std::pair<std::uint32_t, Part>> last_good_;  // state at the start of the step (see remember_active)
+  bool resumed_ = false;
+  double wall_before_ = 0;  // wall seconds of the run before its restart
+  long statistics_offset_ = 0;
 };
 
 }  // namespace arena

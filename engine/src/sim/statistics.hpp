@@ -15,6 +15,7 @@ struct Totals {
   std::uint64_t active = 0;
   double kinetic = 0, thermal = 0, potential = 0, mass = 0;
   Vec3 momentum;
+  double momentum_scale = 0;  // sum m |v|: the scale of the momentum-drift check
   double total() const { return kinetic + thermal + potential; }
 };
 
@@ -33,6 +34,21 @@ class StatisticsFile {
     file_ = std::fopen((path + ".tmp").c_str(), "w");
     if (file_) std::fprintf(file_, "# step time dt active E_kin E_therm E_pot E_tot mass p_x p_y p_z\n");
   }
+  // Continues a restarted run's file: the rows after the restart point are cut (they are written
+  // again). Returns false when there is no file to continue.
+  bool resume(const std::string& path, long offset) {
+    close();
+    path_ = path;
+    const std::string temporary = path + ".tmp";
+    std::error_code ec;
+    if (!std::filesystem::exists(temporary) && std::filesystem::exists(path)) std::filesystem::rename(path, temporary);
+    if (!std::filesystem::exists(temporary)) return false;
+    std::filesystem::resize_file(temporary, static_cast<std::uintmax_t>(offset), ec);
+    if (ec) return false;
+    file_ = std::fopen(temporary.c_str(), "a");
+    return file_ != nullptr;
+  }
+  long offset() const { return file_ ? std::ftell(file_) : 0; }
   void write(const Totals& t) {
     if (!file_) return;
     std::fprintf(file_, "%llu %.12e %.6e %llu %.12e %.12e %.12e %.12e %.12e %.12e %.12e %.12e\n",
