@@ -10,8 +10,9 @@
 
 import re
 
-STRESS_DEFAULTS = {"scenes": [], "schemes": None, "kernels": None, "scene_dir": "stress",
-                   "jitter": 0.05, "seed": 0, "timeout": 900, "nice": 10, "threads": None}
+STRESS_DEFAULTS = {"scenes": [], "schemes": None, "kernels": None, "kernels_by_scheme": {},
+                   "scene_dir": "stress", "jitter": 0.05, "seed": 0, "timeout": 900, "nice": 10,
+                   "threads": None}
 SCFG = _merge(STRESS_DEFAULTS, CFG.get("stress") or {})
 STRESS_SCENES = [str(s) for s in (SCFG["scenes"] or [])]
 STRESS_SCHEMES = _scheme_list(SCFG["schemes"]) if SCFG["schemes"] is not None else SCHEMES
@@ -36,8 +37,11 @@ def _load_stress_scene(scene):
 
 
 STRESS_SPECS = {s: _load_stress_scene(s) for s in STRESS_SCENES}
+# `kernels_by_scheme: {gizmo-mfm: [wendland-c2]}` narrows the kernels of a scheme (the GIZMO
+# schemes cost ~10x an SPH run on these scenes).
+_BY_SCHEME = {str(k): [str(x) for x in v] for k, v in (SCFG["kernels_by_scheme"] or {}).items()}
 STRESS_RUNS = [dict(scene=s, scheme=sc, kernel=k)
-               for s in STRESS_SCENES for sc in STRESS_SCHEMES for k in STRESS_KERNELS]
+               for s in STRESS_SCENES for sc in STRESS_SCHEMES for k in _BY_SCHEME.get(sc, STRESS_KERNELS)]
 
 
 def stress_grids(scene):
