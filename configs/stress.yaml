@@ -2,6 +2,9 @@
 # the paper's (stress/<scene>.yaml: IC, engine overrides, the limits that define a wrong answer).
 #   snakemake --cores 2 --configfile configs/stress.yaml   -> results/stress/report/index.html
 # No paper tests run in this study (tests: {}); the report has the stress-matrix section only.
+# Cost: SPH runs take 5-50 s each, GIZMO runs 10x that on a shared 2-core box (one run at a time).
+# Within an hour, narrow the GIZMO kernels:
+#   --config 'stress={kernels_by_scheme: {gizmo-mfm: [wendland-c2], gizmo-mfv: [wendland-c2]}}'
 # The binary is a copy (cp build/bin/arena /tmp/stress-arena) so that a rebuild of build/ during
 # the matrix does not change the engine under it; point engine.binary at build/bin/arena otherwise.
 study: stress
