@@ -29,7 +29,8 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3 -fno-math-errno)
 endif()
 if(ARENA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # Any finding fails the process (and so the test), not just a message.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
