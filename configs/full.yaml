@@ -17,6 +17,7 @@ glass:
   end_crossings: null
   jitter: 0.001
   seed: 0
+  scheme: null              # each scheme relaxes its own glass, as the paper does
 evrard_reference: {shells: 16000}
 score: {sod_variant: exact, gresho_radius: cylindrical}
 report:

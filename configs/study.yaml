@@ -25,6 +25,10 @@ glass:
   end_crossings: null
   jitter: 0.001             # ics grid --jitter
   seed: 0
+  # One glass per (kernel, N), relaxed by PU and shared by every scheme: GIZMO's own glasses take
+  # 4x the steps of an SPH glass at 2.3x the cost per update, and would be most of the study's
+  # time. null: each scheme relaxes its own glass, as the paper does (configs/full.yaml).
+  scheme: pu
 
 evrard_reference: {shells: 16000}    # analysis evrard-reference --shells
 score: {sod_variant: exact, gresho_radius: cylindrical}

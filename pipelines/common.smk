@@ -25,7 +25,7 @@ DEFAULTS = {
     "threads": 2,
     "tests": {},
     "glass": {"mode": "fast", "damping_crossings": None, "end_crossings": None,
-              "jitter": 0.001, "seed": 0},
+              "jitter": 0.001, "seed": 0, "scheme": None},
     "evrard_reference": {"shells": 16000},
     "score": {"sod_variant": "exact", "gresho_radius": "cylindrical"},
     "report": {"title": "SPH Arena study", "muted": []},
@@ -232,7 +232,13 @@ def glass_sizes(test, n):
     return [int(n)]
 
 
-GLASSES = sorted({(r["scheme"], r["kernel"], g) for r in RUNS for g in glass_sizes(r["test"], r["n"])},
+def glass_scheme(scheme):
+    """The scheme whose relaxation makes the glass of ``scheme``'s ICs: its own (glass.scheme
+    null, as the paper does) or the one named by glass.scheme, shared by every scheme."""
+    return CFG["glass"].get("scheme") or scheme
+
+
+GLASSES = sorted({(glass_scheme(r["scheme"]), r["kernel"], g) for r in RUNS for g in glass_sizes(r["test"], r["n"])},
                  key=lambda x: (SCHEMES.index(x[0]) if x[0] in SCHEMES else 99, x[1], x[2]))
 GRID_SIZES = sorted({g for _, _, g in GLASSES})
 

@@ -7,11 +7,11 @@
 def ic_glass_inputs(w):
     """Glass inputs of an IC: {glass} (Sedov, Gresho), {high, low} (Sod), none (Evrard)."""
     if w.test == "sod":
-        return {"high": glass_file(w.scheme, w.kernel, 2 * int(w.n)),
-                "low": glass_file(w.scheme, w.kernel, int(w.n))}
+        return {"high": glass_file(glass_scheme(w.scheme), w.kernel, 2 * int(w.n)),
+                "low": glass_file(glass_scheme(w.scheme), w.kernel, int(w.n))}
     if w.test == "evrard":
         return {}
-    return {"glass": glass_file(w.scheme, w.kernel, int(w.n))}
+    return {"glass": glass_file(glass_scheme(w.scheme), w.kernel, int(w.n))}
 
 
 def ic_command(w, input):
