@@ -258,12 +258,14 @@ class Simulation {
   // Only the active particles (and those the limiter wakes) change after the drift, so a copy of
   // them is the state the failing step started from, at O(active) cost per step.
   void remember_active() {
+    const auto start = omp_get_wtime();
     last_good_.clear();
     for (const auto leaf : active_leaves_) {
       const auto& node = tree_.nodes()[leaf];
       for (auto i = node.begin; i < node.end; ++i)
         if (is_active(parts_[i])) last_good_.emplace_back(i, parts_[i]);
     }
+    phase("health") += omp_get_wtime() - start;
   }
 
   // <base>_failed.hdf5: the state as the failed check saw it; <base>_last_good.hdf5: the state the
@@ -603,7 +605,9 @@ class Simulation {
       for (auto i = node.begin; i < node.end; ++i)
         if (is_active(parts_[i])) active.push_back(i);
     }
+    const double health_start = omp_get_wtime();
     check_health(active);
+    phase("health") += omp_get_wtime() - health_start;
     // Kick2 closes the step now ending, then the predicted values restart from the kicked ones.
     for (const auto i : active) {
       Part& p = parts_[i];
