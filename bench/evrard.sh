@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Benchmark (run on demand, never a test): the Evrard collapse with self-gravity, 32^3-equivalent
 # particles (N=32), t = 0.8, 2 threads; prints wall seconds, steps, the share of gravity and the
-# total-energy drift. Scheme by argument (default anarchy-pu, the mature code's 381 s reference).
+# total-energy drift, then the pressure L1 against the 1D reference. Scheme by argument (default anarchy-pu, the mature code's 381 s reference).
 #   bash bench/evrard.sh [scheme]         N=32 THREADS=2 by environment
+# Every scheme, one after the other: for s in du da pu anarchy-pu gizmo-mfm gizmo-mfv; do bash bench/evrard.sh $s; done
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 scheme=${1:-anarchy-pu}; N=${N:-32}; THREADS=${THREADS:-2}
@@ -24,4 +25,13 @@ print(f"{s['scheme']}: wall {s['wall_seconds']:.1f} s, {s['steps']} steps, {s['p
       f"(drift {abs(e1 - e0) / abs(e0):.1e})")
 print("phases: " + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(s["phases"].items())))
 PY
+# Pressure L1 over 0.05 < r < 0.9 against the 1D reference (the study's score), if it exists.
+ref="$top/results/reference/evrard_16000.txt"
+if [ -f "$ref" ]; then
+  snap=$(ls "$work"/out/*_0*.hdf5 | sort | tail -1)
+  /usr/bin/python3 -m analysis score --test evrard --snapshot "$snap" --summary "$work/out/run_summary.json" \
+    --reference "$ref" --out "$work/score.json"
+else
+  echo "(no $ref: make it with /usr/bin/python3 -m analysis evrard-reference --shells 16000 --out $ref)"
+fi
 echo "(work files in $work)"
