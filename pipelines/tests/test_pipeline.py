@@ -107,9 +107,10 @@ def expected_job_counts(cfg: dict, schemes: list[str]) -> Counter:
     """Per rule, the jobs a fresh working directory plans (no build rule, stamp written at parse)."""
     runs = expected_runs(cfg, schemes)
     glasses = set()
+    shared = (cfg.get("glass") or {}).get("scheme")  # glass.scheme: one glass for every scheme
     for test, s, k, n, _ in runs:
         sizes = [] if test == "evrard" else ([2 * n, n] if test == "sod" else [n])
-        glasses |= {(s, k, g) for g in sizes}
+        glasses |= {(shared or s, k, g) for g in sizes}
     ics = {r[:4] for r in runs}
     base_tk = {(r[0], r[2]) for r in runs if r[4] == "base"}
     counts = Counter(
