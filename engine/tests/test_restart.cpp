@@ -177,7 +177,8 @@ TEST(Restart, FallsBackToThePreviousFileAndRejectsAMissingOne) {
   const auto dir = prepare(blast());
   ASSERT_EQ(run_arena("run " + dir + "/params.yml --threads 2 --set Snapshots.output_dir=ref").exit_code, 0);
   // Keep the files of a finished run: restart.bin then holds the state before the last step.
-  ASSERT_EQ(run_arena("run " + dir + "/params.yml --threads 2 --set Restarts.delta_wall_seconds=0 "
+  ASSERT_EQ(run_arena("run " + dir +
+                      "/params.yml --threads 2 --set Restarts.delta_wall_seconds=0 "
                       "--set Restarts.keep_at_end=true")
                 .exit_code,
             0);

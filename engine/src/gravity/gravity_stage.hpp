@@ -19,8 +19,8 @@ namespace arena {
 class GravityStage {
  public:
   explicit GravityStage(const RunConfig& config)
-      : solver_({config.gravity_G, config.gravity_softening, config.gravity_theta,
-                 config.gravity_relative_tolerance, config.gravity_max_opening_angle}),
+      : solver_({config.gravity_G, config.gravity_softening, config.gravity_theta, config.gravity_relative_tolerance,
+                 config.gravity_max_opening_angle}),
         eta_(config.gravity_eta),
         softening_(config.gravity_softening) {}
 
@@ -40,7 +40,8 @@ class GravityStage {
       order_changed = order_changed || ids_[i] != parts[i].id;
       ids_[i] = parts[i].id;
     }
-    if (order_changed) build();
+    if (order_changed)
+      build();
     else {
       solver_.refit(positions_, masses_);
       if (solver_.looseness() > 1.3) build();

@@ -12,8 +12,8 @@ namespace arena {
 
 // What `arena run --restart DIR` needs before it can construct anything.
 struct RestartHeader {
-  std::string parameter_file;           // absolute path of the original parameter file
-  std::vector<std::string> overrides;   // its --set overrides
+  std::string parameter_file;          // absolute path of the original parameter file
+  std::vector<std::string> overrides;  // its --set overrides
   std::string scheme, kernel, git_commit;
   double time = 0;
   std::uint64_t steps = 0;

@@ -51,15 +51,15 @@ struct RunConfig {
   // any bound set, the totals are taken every step (an O(N) sum), else only at statistics rows.
   double max_energy_drift = 0;
   double max_mass_drift = 0;
-  double max_momentum_drift = 0;  // |P - P0| over sum m|v|
+  double max_momentum_drift = 0;           // |P - P0| over sum m|v|
   double max_h_at_bounds_fraction = 0.01;  // Health: share of particles allowed at h_max
 
-  bool restarts = true;                    // Restarts.enabled
+  bool restarts = true;                      // Restarts.enabled
   double restart_delta_wall_seconds = 1800;  // Restarts.delta_wall_seconds (0: after every step)
-  std::string restart_dir;                 // Restarts.directory (default output_dir/restart)
-  bool restart_keep = false;               // Restarts.keep_at_end: keep the files of a finished run
-  std::string resume_from;                 // arena run --restart DIR
-  std::vector<std::string> overrides;      // the --set overrides (stored in restart files)
+  std::string restart_dir;                   // Restarts.directory (default output_dir/restart)
+  bool restart_keep = false;                 // Restarts.keep_at_end: keep the files of a finished run
+  std::string resume_from;                   // arena run --restart DIR
+  std::vector<std::string> overrides;        // the --set overrides (stored in restart files)
 
   int threads = 0;  // 0: OpenMP default
   bool quiet = false;

@@ -122,78 +122,10 @@ class Simulation {
   // Everything the next step reads. The tree is rebuilt from the positions of its last build and
   // refitted, which reproduces the interrupted run's tree exactly; so the continued run is
   // bit-identical to an uninterrupted one at the same thread count.
-  void save_state(RestartWriter& out, double wall_seconds) const {
-    out.put_header({std::filesystem::absolute(config_.parameter_file).string(), config_.overrides,
-                    std::string(S::name), std::string(K::name), ARENA_GIT_COMMIT, time(), summary_.steps});
-    out.put(box_);
-    out.put<std::uint64_t>(sizeof(Part));
-    out.put<std::uint64_t>(parameters_.size());
-    for (const auto& [key, value] : parameters_) out.put_string(key), out.put_string(value);
-    out.put(ti_current_), out.put(ti_drift_), out.put<std::uint64_t>(next_output_), out.put(snapshot_count_);
-    out.put(snapshot_time_), out.put(next_statistics_time_), out.put(previous_step_time_);
-    out.put(initial_totals_), out.put(have_initial_totals_), out.put(rebuild_distance2_), out.put(needs_rebuild_);
-    out.put<std::uint64_t>(active_count_);
-    out.put(summary_.steps), out.put(summary_.particle_updates), out.put(summary_.density_pairs);
-    out.put(summary_.force_pairs), out.put(summary_.tree_rebuilds), out.put(summary_.h_iterations);
-    out.put(wall_seconds);
-    out.put<std::uint64_t>(summary_.phases.size());
-    for (const auto& [name, seconds] : summary_.phases) out.put_string(name), out.put(seconds);
-    out.put<std::uint64_t>(summary_.snapshots.size());
-    for (const auto& name : summary_.snapshots) out.put_string(name);
-    out.put(statistics_.offset());
-    out.put_vector(parts_);
-    out.put_vector(x_at_build_);
-    out.put(gravity_.has_value());
-    if (gravity_) gravity_->save(out);
-  }
+  void save_state(RestartWriter& out, double wall_seconds) const;
 
   // Continues from a reader positioned after the header and the box (see run_typed).
-  void restore(RestartReader& in) {
-    auto fail = [&](const std::string& what) { throw InputError(in.origin() + ": " + what); };
-    if (in.get<std::uint64_t>() != sizeof(Part)) fail("written by a different build of arena");
-    std::map<std::string, std::string> saved;
-    for (auto n = in.get<std::uint64_t>(); n > 0; --n) {
-      auto key = in.get_string();
-      saved[key] = in.get_string();
-    }
-    for (const auto& [key, value] : parameters_)
-      if (saved.contains(key) && saved[key] != value)
-        spdlog::warn("{}: {} was {} and is now {}: the continued run differs from an uninterrupted one", in.origin(),
-                     key, saved[key], value);
-    ti_current_ = in.get<IntegerTime>(), ti_drift_ = in.get<IntegerTime>();
-    next_output_ = in.get<std::uint64_t>(), snapshot_count_ = in.get<int>();
-    snapshot_time_ = in.get<double>(), next_statistics_time_ = in.get<double>();
-    previous_step_time_ = in.get<double>();
-    initial_totals_ = in.get<Totals>(), have_initial_totals_ = in.get<bool>();
-    rebuild_distance2_ = in.get<double>(), needs_rebuild_ = in.get<bool>();
-    active_count_ = in.get<std::uint64_t>();
-    summary_.steps = in.get<std::uint64_t>(), summary_.particle_updates = in.get<std::uint64_t>();
-    summary_.density_pairs = in.get<std::uint64_t>(), summary_.force_pairs = in.get<std::uint64_t>();
-    summary_.tree_rebuilds = in.get<std::uint64_t>(), summary_.h_iterations = in.get<std::uint64_t>();
-    wall_before_ = in.get<double>();
-    for (auto n = in.get<std::uint64_t>(); n > 0; --n) {
-      auto name = in.get_string();
-      summary_.phases[name] = in.get<double>();
-    }
-    for (auto n = in.get<std::uint64_t>(); n > 0; --n) summary_.snapshots.push_back(in.get_string());
-    statistics_offset_ = in.get<long>();
-    parts_ = in.get_vector<Part>();
-    x_at_build_ = in.get_vector<Vec3>();
-    if (in.get<bool>() != gravity_.has_value()) fail("Gravity.enabled differs from the interrupted run");
-    if (gravity_) gravity_->restore(in);
-    summary_.num_particles = parts_.size();
-    positions_ = x_at_build_;
-    supports_.resize(parts_.size());
-    for (std::size_t i = 0; i < parts_.size(); ++i) supports_[i] = K::gamma * parts_[i].h;
-    tree_.build(positions_, supports_, box_);
-    refit_tree();
-    leaf_of_.resize(parts_.size());
-    for (const auto leaf : tree_.leaves())
-      for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i) leaf_of_[i] = leaf;
-    leaf_min_bin_.assign(tree_.nodes().size(), 0);
-    for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
-    resumed_ = true;
-  }
+  void restore(RestartReader& in);
 
   // The t = 0 evaluation of PHYSICS.md 3.2: everyone in bin 0, densities, forces, first steps.
   void initialise() {
@@ -257,25 +189,11 @@ class Simulation {
   // ---- diagnostics of a failure -------------------------------------------------------------
   // Only the active particles (and those the limiter wakes) change after the drift, so a copy of
   // them is the state the failing step started from, at O(active) cost per step.
-  void remember_active() {
-    const auto start = omp_get_wtime();
-    last_good_.clear();
-    for (const auto leaf : active_leaves_) {
-      const auto& node = tree_.nodes()[leaf];
-      for (auto i = node.begin; i < node.end; ++i)
-        if (is_active(parts_[i])) last_good_.emplace_back(i, parts_[i]);
-    }
-    phase("health") += omp_get_wtime() - start;
-  }
+  void remember_active();
 
   // <base>_failed.hdf5: the state as the failed check saw it; <base>_last_good.hdf5: the state the
   // failing step started from (every check passed), drifted to the time of the failure.
-  void write_failure_snapshots() {
-    const std::string base = config_.output_dir + "/" + config_.snapshot_basename;
-    write_snapshot_file(base + "_failed.hdf5", time());
-    for (auto it = last_good_.rbegin(); it != last_good_.rend(); ++it) parts_[it->first] = it->second;
-    write_snapshot_file(base + "_last_good.hdf5", time());
-  }
+  void write_failure_snapshots();
 
   // Times and energies in messages: enough digits to tell 1e-9 from 0.
   static std::string number(double value) {
@@ -463,8 +381,7 @@ class Simulation {
     }
     if (failed_id)
       throw NumericalError("h solver: particle " + std::to_string(failed_id.load()) + " did not converge in " +
-                           std::to_string(config_.h_solver.max_iterations) +
-                           " iterations at t = " + number(time()));
+                           std::to_string(config_.h_solver.max_iterations) + " iterations at t = " + number(time()));
     summary_.density_pairs += pairs;
     summary_.h_iterations += iterations;
     phase("density") += omp_get_wtime() - start;
@@ -634,8 +551,7 @@ class Simulation {
       global_bin = std::min(global_bin, p.time_bin);
     }
     if (small_id)
-      throw NumericalError("time step: particle " + std::to_string(small_id) +
-                           " needs dt = " + number(small_dt) +
+      throw NumericalError("time step: particle " + std::to_string(small_id) + " needs dt = " + number(small_dt) +
                            " below dt_min = " + number(config_.dt_min) + " at t = " + number(time()));
     std::vector<std::uint32_t> woken;
     if (config_.global_timestep)
@@ -781,44 +697,7 @@ class Simulation {
   // ---- health checks (issue 8; PHYSICS.md pitfalls) ------------------------------------------
   // Every active particle against every check; the first failing check is reported with the ids
   // of (up to 8 of) the particles that fail it.
-  void check_health(const std::vector<std::uint32_t>& active) const {
-    static constexpr const char* checks[] = {"position or velocity not finite", "acceleration not finite",
-                                             "mass not positive", "density not positive and finite",
-                                             "internal energy negative or not finite",
-                                             "smoothing length not positive and finite"};
-    constexpr int num_checks = std::size(checks);
-    std::size_t at_h_max = 0;
-    int first_failed = num_checks;
-    std::vector<std::uint64_t> ids;
-    std::size_t count = 0;
-    for (const auto i : active) {
-      const Part& p = parts_[i];
-      const double u = S::internal_energy(p);
-      int failed = num_checks;
-      if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z)) failed = 0;
-      else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z + p.a_grav.x + p.a_grav.y + p.a_grav.z)) failed = 1;
-      else if (!(p.m > 0)) failed = 2;
-      else if (!(p.rho > 0) || !std::isfinite(p.rho)) failed = 3;
-      else if (!(u >= 0) || !std::isfinite(u)) failed = 4;
-      else if (!(p.h > 0) || !std::isfinite(p.h)) failed = 5;
-      if (failed < first_failed) first_failed = failed, ids.clear(), count = 0;
-      if (failed < num_checks && failed == first_failed) {
-        ++count;
-        if (ids.size() < 8) ids.push_back(p.id);
-      }
-      if (p.h >= config_.h_solver.h_max) ++at_h_max;
-    }
-    if (first_failed < num_checks) {
-      std::string list;
-      for (const auto id : ids) list += (list.empty() ? "" : ", ") + std::to_string(id);
-      throw NumericalError(std::string("health check: ") + checks[first_failed] + " for " + std::to_string(count) +
-                           (count == 1 ? " particle (id " : " particles (ids ") + list +
-                           (count > ids.size() ? ", ..." : "") + ") at t = " + number(time()));
-    }
-    if (at_h_max > std::max<double>(8.0, config_.max_h_at_bounds_fraction * parts_.size()))
-      throw NumericalError("health check: " + std::to_string(at_h_max) +
-                           " particles at h_max at t = " + number(time()));
-  }
+  void check_health(const std::vector<std::uint32_t>& active) const;
 
   // ---- outputs ----------------------------------------------------------------------------
   void build_output_schedule() {
@@ -939,19 +818,7 @@ class Simulation {
     return totals;
   }
 
-  void check_conservation(const Totals& totals, double t) const {
-    auto drifted = [&](const char* what, double bound, double before, double now, double scale) {
-      if (bound > 0 && std::abs(now - before) > bound * scale)
-        throw NumericalError(std::string("health check: total ") + what + " drifted from " + number(before) +
-                             " to " + number(now) + " (bound " + number(bound) + " relative) at t = " + number(t));
-    };
-    drifted("energy", config_.max_energy_drift, initial_totals_.total(), totals.total(),
-            std::abs(initial_totals_.total()));
-    drifted("mass", config_.max_mass_drift, initial_totals_.mass, totals.mass, initial_totals_.mass);
-    const double scale = std::max({initial_totals_.momentum_scale, totals.momentum_scale, 1e-300});
-    for (int a = 0; a < 3; ++a)
-      drifted("momentum", config_.max_momentum_drift, initial_totals_.momentum[a], totals.momentum[a], scale);
-  }
+  void check_conservation(const Totals& totals, double t) const;
 
   void log_progress() {
     const auto now = clock::now();
@@ -1013,3 +880,6 @@ class Simulation {
 };
 
 }  // namespace arena
+
+#include "sim/simulation_health.hpp"
+#include "sim/simulation_restart.hpp"
