@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
   } catch (const arena::Interrupted& e) {
     spdlog::warn("{}", e.what());
     return arena::exit_interrupted;
+  } catch (const std::exception& e) {  // file system and library errors: one line, not an abort
+    spdlog::error("{}", e.what());
+    return arena::exit_input_error;
   }
   return 0;
 }

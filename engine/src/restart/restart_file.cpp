@@ -87,8 +87,8 @@ void write_restart(const std::string& dir, const RestartWriter& writer) {
     out.write(reinterpret_cast<const char*>(&size), sizeof size);
     out.write(reinterpret_cast<const char*>(&sum), sizeof sum);
     out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write restart file " + temporary.string());
+    out.close();
+    if (!out) throw InputError(temporary.string() + ": cannot write the restart file");
   }
   // Between these renames restart.bin is missing, and the reader takes restart.prev.bin.
   if (fs::exists(file)) fs::rename(file, previous);

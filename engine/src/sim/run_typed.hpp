@@ -19,6 +19,9 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
     if (header.scheme != S::name || header.kernel != K::name)
       throw InputError(restart.origin() + ": written by a " + header.scheme + "/" + header.kernel + " run, not " +
                        std::string(S::name) + "/" + std::string(K::name));
+    if (header.git_commit != ARENA_GIT_COMMIT)
+      spdlog::warn("{}: written by arena commit {}, this is {}: the continued run may differ from an uninterrupted one",
+                   restart.origin(), header.git_commit, ARENA_GIT_COMMIT);
     InitialConditions ic;
     ic.box = restart.get<Box>();
     Simulation<S, K> simulation(config, params, ic, file.resolved());
