@@ -448,3 +448,29 @@ TEST(GizmoRun, IllConditionedLayerTakesMoreNeighbours) {
     EXPECT_EQ(p.w_corr, 1.0);  // reset by the kick that closed the initialisation
   }
 }
+
+// The rescue's vacuum state (PHYSICS.md 2.5) is legal: the health checks count vacuum particles
+// instead of failing on their zero mass and density, up to Health.max_vacuum_fraction (at least 8).
+TEST(GizmoMfvRun, HealthChecksCountRescuedVacuumAndFailWhenTooMany) {
+  const auto ic = test::lattice(8, 1.0, 1.0, 0.02, 5);
+  auto make_vacuum = [](GizmoPart& p) {
+    p.m = 0;
+    p.energy = 0;
+    p.momentum = {};
+  };
+  Simulation<GizmoMfv, Wendland> few(test::config_for("gizmo_vacuum_few", 0.01), Params{}, ic, {});
+  few.initialise();
+  for (int k = 0; k < 3; ++k) make_vacuum(few.particles()[100 + k]);
+  while (!few.finished()) few.step();
+  EXPECT_GE(few.summary().vacuum_particles, 3u);
+
+  Simulation<GizmoMfv, Wendland> many(test::config_for("gizmo_vacuum_many", 0.01), Params{}, ic, {});
+  many.initialise();
+  for (int k = 0; k < 20; ++k) make_vacuum(many.particles()[100 + k]);
+  try {
+    while (!many.finished()) many.step();
+    FAIL() << "20 of 512 particles in vacuum should fail the run";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("rescued to vacuum"), std::string::npos) << e.what();
+  }
+}

@@ -65,6 +65,7 @@ void write_run_summary(const std::string& path, const RunSummary& s) {
   out << "  \"force_pairs\": " << s.force_pairs << ",\n";
   out << "  \"tree_rebuilds\": " << s.tree_rebuilds << ",\n";
   out << "  \"h_iterations\": " << s.h_iterations << ",\n";
+  out << "  \"vacuum_particles\": " << s.vacuum_particles << ",\n";
   out << "  \"peak_memory_mb\": " << number(s.peak_memory_mb) << ",\n";
   out << "  \"time_end\": " << number(s.time_end) << ",\n";
   out << "  \"time_reached\": " << number(s.time_reached) << ",\n";

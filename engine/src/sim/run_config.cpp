@@ -49,6 +49,7 @@ RunConfig read_run_config(ParameterFile& file) {
   c.max_mass_drift = file.get_double("Health.max_mass_drift", 0.0);
   c.max_momentum_drift = file.get_double("Health.max_momentum_drift", 0.0);
   c.max_h_at_bounds_fraction = file.get_double("Health.max_h_at_bounds_fraction", c.max_h_at_bounds_fraction);
+  c.max_vacuum_fraction = file.get_double("Health.max_vacuum_fraction", c.max_vacuum_fraction);
   c.restarts = file.get_bool("Restarts.enabled", c.restarts);
   c.restart_delta_wall_seconds = file.get_double("Restarts.delta_wall_seconds", c.restart_delta_wall_seconds);
   const auto restart_dir = file.get_string("Restarts.directory", "");  // "": output_dir/restart

@@ -53,6 +53,7 @@ struct RunConfig {
   double max_mass_drift = 0;
   double max_momentum_drift = 0;           // |P - P0| over sum m|v|
   double max_h_at_bounds_fraction = 0.01;  // Health: share of particles allowed at h_max
+  double max_vacuum_fraction = 0.01;       // Health: share allowed in GIZMO's rescued vacuum state
 
   bool restarts = true;                      // Restarts.enabled
   double restart_delta_wall_seconds = 1800;  // Restarts.delta_wall_seconds (0: after every step)

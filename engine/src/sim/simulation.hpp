@@ -697,7 +697,13 @@ class Simulation {
   // ---- health checks (issue 8; PHYSICS.md pitfalls) ------------------------------------------
   // Every active particle against every check; the first failing check is reported with the ids
   // of (up to 8 of) the particles that fail it.
-  void check_health(const std::vector<std::uint32_t>& active) const;
+  void check_health(const std::vector<std::uint32_t>& active);
+  static bool is_vacuum(const Part& p) {
+    if constexpr (requires { S::is_vacuum(p); })
+      return S::is_vacuum(p);
+    else
+      return false;
+  }
 
   // ---- outputs ----------------------------------------------------------------------------
   void build_output_schedule() {

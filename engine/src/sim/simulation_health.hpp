@@ -27,7 +27,7 @@ void Simulation<S, K>::write_failure_snapshots() {
 }
 
 template <Scheme S, kernels::Kernel K>
-void Simulation<S, K>::check_health(const std::vector<std::uint32_t>& active) const {
+void Simulation<S, K>::check_health(const std::vector<std::uint32_t>& active) {
   static constexpr const char* checks[] = {"position or velocity not finite",
                                            "acceleration not finite",
                                            "mass not positive",
@@ -35,7 +35,7 @@ void Simulation<S, K>::check_health(const std::vector<std::uint32_t>& active) co
                                            "internal energy negative or not finite",
                                            "smoothing length not positive and finite"};
   constexpr int num_checks = std::size(checks);
-  std::size_t at_h_max = 0;
+  std::size_t at_h_max = 0, vacuum = 0;
   int first_failed = num_checks;
   std::vector<std::uint64_t> ids;
   std::size_t count = 0;
@@ -45,6 +45,8 @@ void Simulation<S, K>::check_health(const std::vector<std::uint32_t>& active) co
     int failed = num_checks;
     if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z))
       failed = 0;
+    else if (is_vacuum(p))
+      ++vacuum;
     else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z + p.a_grav.x + p.a_grav.y + p.a_grav.z))
       failed = 1;
     else if (!(p.m > 0))
@@ -69,6 +71,10 @@ void Simulation<S, K>::check_health(const std::vector<std::uint32_t>& active) co
                          (count == 1 ? " particle (id " : " particles (ids ") + list +
                          (count > ids.size() ? ", ..." : "") + ") at t = " + number(time()));
   }
+  summary_.vacuum_particles = std::max<std::uint64_t>(summary_.vacuum_particles, vacuum);
+  if (vacuum > std::max<double>(8.0, config_.max_vacuum_fraction * parts_.size()))
+    throw NumericalError("health check: " + std::to_string(vacuum) + " particles rescued to vacuum at t = " +
+                         number(time()));
   if (at_h_max > std::max<double>(8.0, config_.max_h_at_bounds_fraction * parts_.size()))
     throw NumericalError("health check: " + std::to_string(at_h_max) + " particles at h_max at t = " + number(time()));
 }

@@ -144,6 +144,9 @@ struct GizmoScheme {
   }
 
   static double internal_energy(const Part& p) { return p.m > 0 ? p.energy / p.m : 0.0; }
+  // The state the rescue leaves (PHYSICS.md 2.5: zero m or E makes the particle vacuum): legal,
+  // so the health checks count it instead of failing on its zero mass and density.
+  static bool is_vacuum(const Part& p) { return p.m == 0 && p.energy == 0; }
   static double pressure(const Part& p) { return p.P; }
 
   static std::vector<OutputField<Part>> output_fields() {
