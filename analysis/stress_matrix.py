@@ -68,11 +68,11 @@ def cell_text(rec: dict[str, Any]) -> str:
         t = rec.get("time_reached")
         return f"{word} t={_g(t, 3)}" if t is not None else word
     error = rec.get("error")
-    figure = f" err {_g(error)}" if error is not None else ""
+    figure = f" err {_g(error, 3)}" if error is not None else ""
     if outcome == "wrong answer":
         bad = [n for n, c in (rec.get("checks") or {}).items() if not c.get("ok")]
         if error is None and bad:
-            figure = f" {bad[0]} {_g(rec['checks'][bad[0]]['value'])}"
+            figure = f" {bad[0]} {_g(rec['checks'][bad[0]]['value'], 3)}"
         return "WRONG" + figure
     return "ran" + figure
 
@@ -118,9 +118,8 @@ def matrix_figure(records: list[dict[str, Any]], prefix: str | Path) -> Path:
     ax.set_yticks([i + 0.5 for i in range(len(rows))], [f"{s} / {k}" for s, k in rows], fontsize=6.5)
     ax.tick_params(length=0)
     ax.legend(handles=[Patch(facecolor=c, edgecolor="#888", label=o) for o, c in COLOURS.items()],
-              loc="upper center", bbox_to_anchor=(0.5, -0.02 - 0.6 / max(len(rows), 1)), ncol=4,
-              fontsize=6.5, frameon=False)
-    ax.set_title("stress matrix", fontsize=9)
+              loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4, fontsize=6.5, frameon=False)
+    ax.set_title("stress matrix", fontsize=9, pad=16)
     png = Path(f"{prefix}.png")
     save_figure(fig, png)
     plt.close(fig)

@@ -148,7 +148,7 @@ def test_matrix_table_and_failure_lines(tmp_path) -> None:
     assert [r["scheme"] for r in ordered][:2] == ["du", "pu"]          # SCHEME_ORDER
     table = matrix_html(ordered)
     assert 'data-scheme="du" data-kernel="wendland-c2" data-scene="noh" data-outcome="failed check"' in table
-    assert ">FAILED t=0.25<" in table and ">ran err 0.12<" in table and ">WRONG energy_drift 0.2<" in table
+    assert ">FAILED t=0.25<" in table and ">ran err 0.123<" in table and ">WRONG energy_drift 0.2<" in table
     assert failure_lines(ordered) == ["noh/du/wendland-c2: failed check: health check: u negative at t = 0.25",
                                       "blast2/pu/wendland-c2: wrong answer: energy_drift 0.2 > 0.01"]
 
