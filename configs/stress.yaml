@@ -5,8 +5,8 @@
 # Cost: SPH runs take 5-50 s each, GIZMO runs 10x that on a shared 2-core box (one run at a time).
 # Within an hour, narrow the GIZMO kernels:
 #   --config 'stress={kernels_by_scheme: {gizmo-mfm: [wendland-c2], gizmo-mfv: [wendland-c2]}}'
-# The binary is a copy (cp build/bin/arena /tmp/stress-arena) so that a rebuild of build/ during
-# the matrix does not change the engine under it; point engine.binary at build/bin/arena otherwise.
+# To keep a rebuild of build/ from changing the engine under a long matrix, run a copy:
+#   --config engine="{build: false, binary: /path/to/copy/of/arena}"
 study: stress
 schemes: available
 kernels: [cubic-spline, quintic-spline, wendland-c2]
@@ -16,7 +16,7 @@ tests: {}
 report:
   title: "SPH Arena: numerical-stability stress suite"
   muted: []
-engine: {build: false, binary: /tmp/stress-arena, stamp: version}
+engine: {build: true, binary: build/bin/arena, stamp: version}
 stress:
   scenes: [sedov-hard, noh, sod-hard, blast2, gresho-long, noisy-glass, kh-supersonic, cold-collapse]
   scene_dir: stress

@@ -20,10 +20,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
-# A private copy of the engine is used when it exists (so that a rebuild cannot change it mid-run).
-ARENA = next((p for p in (Path("/tmp/stress-arena"), ROOT / "build" / "bin" / "arena") if p.exists()), None)
-
-pytestmark = pytest.mark.skipif(ARENA is None, reason="engine binary not built (build/bin/arena)")
+ARENA = ROOT / "build" / "bin" / "arena"  # scripts/test.sh builds it before the Python suites
 
 
 def _snakemake(workdir: Path, configfile: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
