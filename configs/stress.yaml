@@ -3,7 +3,7 @@
 #   snakemake --cores 2 --configfile configs/stress.yaml   -> results/stress/report/index.html
 # No paper tests run in this study (tests: {}); the report has the stress-matrix section only.
 # Cost: SPH runs take 5-50 s each, GIZMO runs 10x that on a shared 2-core box (one run at a time).
-# Within an hour, narrow the GIZMO kernels:
+# Within an hour, narrow the GIZMO kernels (measured: stress/README.md):
 #   --config 'stress={kernels_by_scheme: {gizmo-mfm: [wendland-c2], gizmo-mfv: [wendland-c2]}}'
 # To keep a rebuild of build/ from changing the engine under a long matrix, run a copy:
 #   --config engine="{build: false, binary: /path/to/copy/of/arena}"
