@@ -632,7 +632,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--glass-summaries", nargs="*", default=[], help="glass runs' run_summary.json")
     parser.add_argument("--glass-quality", nargs="*", default=[], help="ics glass-quality JSON files")
     parser.add_argument("--configs", nargs="*", default=[], help="config files shown in the provenance")
-    parser.add_argument("--engine-stamp", help="results/engine.version")
+    parser.add_argument("--engine-stamp", help="results/<study>/engine.version")
     parser.add_argument("--fiducial", nargs="*", default=[], help="TEST=N fiducial labels")
     parser.add_argument("--repo", default=".", help="git repository (for the commit)")
     parser.add_argument("--out-dir", required=True, help="report directory (index.html, report.pdf)")

@@ -2,7 +2,7 @@
 #
 # The build rule's inputs are the engine sources, so it reruns only when they are newer than the
 # binary. Nothing downstream depends on the binary's mtime (it is an `ancient` input, for ordering
-# only); they depend on results/engine.version, which changes only when `arena --version` /
+# only); they depend on results/<study>/engine.version, which changes only when `arena --version` /
 # `arena list` (or, with engine.stamp: hash, the binary's SHA-256) change. See common.smk.
 
 ENGINE_SOURCES = sorted(
@@ -34,9 +34,9 @@ rule engine_version:
     output:
         ENGINE_STAMP,
     log:
-        "logs/engine_version.log",
+        f"{LOGS}/engine_version.log",
     benchmark:
-        "results/benchmarks/engine_version.tsv"
+        f"{BENCH}/engine_version.tsv"
     params:
         mode=CFG["engine"].get("stamp", "version"),
     shell:

@@ -73,7 +73,7 @@ LOGS = f"logs/{STUDY}"
 BENCH = f"{R}/benchmarks"
 ARENA = str(_repo_path(CFG["engine"]["binary"]))
 SCHEME_DIR = _repo_path(CFG["scheme_dir"])
-ENGINE_STAMP = "results/engine.version"   # shared by every study: one binary
+ENGINE_STAMP = f"{R}/engine.version"   # per study: studies may run different binaries
 THREADS = int(CFG["threads"])
 PY = f"PYTHONPATH={ROOT} /usr/bin/python3"
 TOOLS = f"{PY} {ROOT}/pipelines/tools.py"
@@ -91,7 +91,7 @@ wildcard_constraints:
 # ---------------------------------------------------------------------------------------------
 # The engine version stamp.
 #
-# Rules depend on results/engine.version, never on the binary (which would rerun everything on
+# Rules depend on results/<study>/engine.version, never on the binary (which would rerun everything on
 # every rebuild). The stamp holds `arena --version` and `arena list` (engine.stamp: version) and,
 # with engine.stamp: hash, the SHA-256 of the binary. It is rewritten only when that text changes,
 # so its mtime moves only when the engine changes. It is refreshed here, when the workflow is

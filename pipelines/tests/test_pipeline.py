@@ -269,7 +269,7 @@ def test_report_in_headless_chromium(tiny, tmp_path):
 
 
 def test_second_dry_run_is_empty_and_stamp_stable(tiny):
-    stamp = tiny["dir"] / "results" / "engine.version"
+    stamp = tiny["results"] / "engine.version"
     before = stamp.stat().st_mtime_ns
     proc = _snakemake(tiny["dir"], tiny["config"], "-n")
     assert proc.returncode == 0, proc.stderr[-3000:]
