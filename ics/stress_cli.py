@@ -59,38 +59,33 @@ def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable,
 def run(args: argparse.Namespace, engine: Callable[..., dict]) -> None:
     """Write the IC and parameter file of one stress scene."""
     cmd = args.command
-    common = dict(time_end=args.t_end, basename=cmd.replace("-", "_"))
+
+    def params_of(scene, periodic: bool, **extra) -> dict:
+        # Every scene module states its own DT_MIN, DT_MAX, OUTPUT_LIST and STATS_DT.
+        return engine(args, dt_min=scene.DT_MIN, dt_max=scene.DT_MAX, limiter=True, periodic=periodic,
+                      output_list=_before(scene.OUTPUT_LIST, args.t_end), stats_dt=scene.STATS_DT,
+                      time_end=args.t_end, basename=cmd.replace("-", "_"), **extra)
+
     if cmd == "noh":
         ps = noh.make_noh(args.n, args.jitter, args.seed)
-        params = engine(args, dt_min=noh.DT_MIN, dt_max=noh.DT_MAX, limiter=True, periodic=False,
-                        output_list=_before(noh.OUTPUT_LIST, args.t_end), stats_dt=noh.STATS_DT,
-                        **common)
+        params = params_of(noh, periodic=False)
         what = f"Noh implosion, {args.n} cells over the diameter"
     elif cmd == "blast2":
         ps = blast2.make_blast2(args.n, args.n_cross, args.jitter, args.seed)
-        params = engine(args, dt_min=blast2.DT_MIN, dt_max=blast2.DT_MAX, limiter=True,
-                        periodic=True, output_list=_before(blast2.OUTPUT_LIST, args.t_end),
-                        stats_dt=blast2.STATS_DT, **common)
+        params = params_of(blast2, periodic=True)
         what = f"two interacting blast waves, {args.n} cells per unit length"
     elif cmd == "kh":
         ps = kh.make_kh(args.n, args.layers, args.mach, args.amplitude, args.jitter, args.seed)
-        params = engine(args, dt_min=kh.DT_MIN, dt_max=kh.DT_MAX, limiter=True, periodic=True,
-                        output_list=_before(kh.OUTPUT_LIST, args.t_end), stats_dt=kh.STATS_DT,
-                        **common)
+        params = params_of(kh, periodic=True)
         what = f"Kelvin-Helmholtz shear layer, Mach {args.mach}, {args.n}^2 x {args.layers}"
     elif cmd == "noisy-glass":
         ps = noisy_glass.make_noisy_glass(args.glass, args.n, args.noise, args.seed)
-        params = engine(args, dt_min=noisy_glass.DT_MIN, dt_max=noisy_glass.DT_MAX, limiter=True,
-                        periodic=True, output_list=_before(noisy_glass.OUTPUT_LIST, args.t_end),
-                        stats_dt=noisy_glass.STATS_DT, **common)
+        params = params_of(noisy_glass, periodic=True)
         what = f"noisy glass, noise {args.noise} dx, N={args.n}"
     else:
         ps = cold_collapse.make_cold_collapse(args.n, args.thermal_ratio, args.jitter, args.seed)
-        params = engine(args, dt_min=cold_collapse.DT_MIN, dt_max=cold_collapse.DT_MAX,
-                        limiter=True, periodic=False,
-                        output_list=_before(cold_collapse.OUTPUT_LIST, args.t_end),
-                        stats_dt=cold_collapse.STATS_DT, gravity=True, grav_constant=1.0,
-                        softening=cold_collapse.SOFTENING, h_max=cold_collapse.H_MAX, **common)
+        params = params_of(cold_collapse, periodic=False, gravity=True, grav_constant=1.0,
+                           softening=cold_collapse.SOFTENING, h_max=cold_collapse.H_MAX)
         what = f"cold collapse, {args.n} cells over the diameter"
     write_ic(args.out_ic, ps)
     write_params(args.out_params, params, what)
