@@ -144,7 +144,6 @@ TEST_P(Restart, SigtermWritesARestartFileAndExitsThree) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   kill(pid, SIGTERM);
   const int code = poll(pid, true);
-  if (code == 0) GTEST_SKIP() << "the run finished before SIGTERM arrived";
   ASSERT_EQ(code, 3) << read_text(dir + "/log.txt");
   EXPECT_NE(read_text(dir + "/log.txt").find("arena run --restart"), std::string::npos);
   EXPECT_NE(read_text(dir + "/out/run_summary.json").find("\"status\": \"interrupted\""), std::string::npos);

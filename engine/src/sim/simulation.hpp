@@ -224,14 +224,19 @@ class Simulation {
     std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
     rebuild_distance2_ = std::pow(0.25 * h[h.size() / 2], 2);
     tree_.build(positions_, supports_, box_);
+    index_leaves();
+    needs_rebuild_ = false;
+    ++summary_.tree_rebuilds;
+    phase("tree") += omp_get_wtime() - start;
+  }
+
+  // Per particle its leaf, per leaf its smallest time bin: after every tree build.
+  void index_leaves() {
     leaf_of_.resize(parts_.size());
     for (const auto leaf : tree_.leaves())
       for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i) leaf_of_[i] = leaf;
     leaf_min_bin_.assign(tree_.nodes().size(), 0);
     for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
-    needs_rebuild_ = false;
-    ++summary_.tree_rebuilds;
-    phase("tree") += omp_get_wtime() - start;
   }
 
   // Refit every step; rebuild the Morton order only when particles wrapped or moved far.
@@ -792,8 +797,10 @@ class Simulation {
   void record_statistics(bool force) {
     const double t = time();
     const bool row = force || (config_.statistics_delta_time > 0 && t >= next_statistics_time_);
-    if (!row && !(have_initial_totals_ && conservation_checked())) return;
-    if (!row) return check_conservation(totals_now(), t);
+    if (!row) {  // between rows, only the drift bounds need the totals
+      if (have_initial_totals_ && conservation_checked()) check_conservation(totals_now(), t);
+      return;
+    }
     if (config_.statistics_delta_time > 0)
       while (next_statistics_time_ <= t) next_statistics_time_ += config_.statistics_delta_time;
     Totals totals = totals_now();

@@ -71,11 +71,7 @@ void Simulation<S, K>::restore(RestartReader& in) {
   for (std::size_t i = 0; i < parts_.size(); ++i) supports_[i] = K::gamma * parts_[i].h;
   tree_.build(positions_, supports_, box_);
   refit_tree();
-  leaf_of_.resize(parts_.size());
-  for (const auto leaf : tree_.leaves())
-    for (auto i = tree_.nodes()[leaf].begin; i < tree_.nodes()[leaf].end; ++i) leaf_of_[i] = leaf;
-  leaf_min_bin_.assign(tree_.nodes().size(), 0);
-  for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
+  index_leaves();
   resumed_ = true;
 }
 
