@@ -317,6 +317,44 @@ TEST(GizmoFlux, PairFluxIsAntisymmetric) {
   EXPECT_NEAR(ea, -eb, 1e-13 * std::abs(ea));
 }
 
+// The engine evaluates a pair of two active particles once (Simulation::symmetric_force_stage):
+// j's share must be what j's own evaluation of the pair adds to its rates.
+TEST(GizmoFlux, SharedEvaluationGivesBothSides) {
+  auto cloud = jittered_cloud(10, 0.2, 12);
+  density_loop(cloud);
+  gradient_loop(cloud, rough_field);
+  Params params;
+  for (auto& p : cloud.parts) {
+    p.v = p.w + Vec3{0.05, -0.02, 0.01};
+    p.m = p.rho * p.volume;
+    update_sound_speed(p);
+    GizmoMfv::prepare_force(p, params, 0.0);
+  }
+  const std::size_t i = (5 * 10 + 5) * 10 + 5, j = i + 10;
+  const auto& a = cloud.parts[i];
+  const auto& b = cloud.parts[j];
+  const Vec3 dx = a.x - b.x;
+  const double r = norm(dx);
+  const auto Wa = kernels::evaluate<Wendland>(r, 1.0 / a.h), Wb = kernels::evaluate<Wendland>(r, 1.0 / b.h);
+  GizmoPart a_one = a, a_both = a, b_one = b, b_shared = b;
+  GizmoMfv::force_pair(a_one, b, ForcePair{dx, r, 1.0 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
+  GizmoMfv::force_pair(b_one, a, ForcePair{-dx, r, 1.0 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  GizmoMfv::PairShare share;
+  GizmoMfv::force_pair_both(a_both, b, ForcePair{dx, r, 1.0 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params, share);
+  GizmoMfv::receive_pair(b_shared, share);
+  EXPECT_EQ(a_both.dm_dt, a_one.dm_dt) << "i's own side is unchanged";
+  EXPECT_EQ(a_both.dE_dt, a_one.dE_dt);
+  ASSERT_NE(b_one.dm_dt, 0.0);
+  const auto close = [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::max(std::abs(x), std::abs(y)); };
+  EXPECT_PRED2(close, b_shared.dm_dt, b_one.dm_dt);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(b_shared.dp_dt[k], b_one.dp_dt[k], 1e-12 * norm(b_one.dp_dt));
+  EXPECT_PRED2(close, b_shared.dE_dt, b_one.dE_dt);
+  EXPECT_PRED2(close, b_shared.dh_dt, b_one.dh_dt);
+  EXPECT_EQ(b_shared.v_sig, b_one.v_sig);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(b_shared.mass_flux_dx[k], b_one.mass_flux_dx[k], 1e-12 * norm(b_one.mass_flux_dx));
+  EXPECT_EQ(share.dm, 0.0) << "receiving clears the share for the next loop";
+}
+
 // ---- whole-engine runs -------------------------------------------------------------------------------
 template <class S>
 class GizmoRun : public ::testing::Test {};

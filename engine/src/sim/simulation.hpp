@@ -16,6 +16,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -32,6 +33,18 @@
 #include "time/timeline.hpp"
 
 namespace arena {
+
+// Per work block and particle, what a symmetric force loop's pairs left for partners (schemes with
+// a PairShare only).
+template <class S>
+struct SharesOf {
+  using type = std::monostate;
+};
+template <class S>
+  requires requires { typename S::PairShare; }
+struct SharesOf<S> {
+  using type = std::vector<std::vector<typename S::PairShare>>;
+};
 
 template <Scheme S, kernels::Kernel K>
 class Simulation {
@@ -309,25 +322,35 @@ class Simulation {
     }
   }
 
-  // Separation x_i - x_j for a particle of a hit leaf (nearest image).
-  Vec3 separation(const Vec3& xi, const Part& pj, const LeafHit& hit) const {
-    if (hit.needs_nearest_image) return box_.nearest(xi - pj.x);
-    return xi - (pj.x + hit.shift);
+  // Separation x_i - x_j for a particle of a hit leaf (nearest image). Exactly antisymmetric in
+  // i and j (IEEE subtraction is), so both sides of a pair agree on whether it is in range.
+  Vec3 separation(const Vec3& xi, const Part& pj, const LeafHit& hit) const { return separation(xi, pj.x, hit); }
+  Vec3 separation(const Vec3& xi, const Vec3& xj, const LeafHit& hit) const {
+    if (hit.needs_nearest_image) return box_.nearest(xi - xj);
+    return (xi - xj) - hit.shift;
   }
 
   // All j != i within `radius` of particle i among the hit leaves.
   void gather_list(std::uint32_t i, double radius, const std::vector<LeafHit>& hits,
                    std::vector<NeighbourEntry>& list) const {
+    // Candidates are screened on the compact positions_ copy: the particles themselves are
+    // hundreds of bytes apart, and most candidates are rejected.
     list.clear();
-    const Vec3 xi = parts_[i].x;
+    const Vec3 xi = positions_[i];
     const double radius2 = radius * radius;
     for (const auto& hit : hits) {
       if (hit.distance2(xi) >= radius2) continue;
       for (auto j = hit.begin; j < hit.end; ++j) {
         if (j == i) continue;
-        const Vec3 dx = separation(xi, parts_[j], hit);
+        const Vec3 dx = separation(xi, positions_[j], hit);
         const double r2 = norm2(dx);
-        if (r2 < radius2) list.push_back({j, dx, r2, std::sqrt(r2), {}});
+        if (r2 >= radius2) continue;
+        auto& e = list.emplace_back();
+        e.j = j;
+        e.dx = dx;
+        e.r2 = r2;
+        e.r = std::sqrt(r2);
+        e.W = {};
       }
     }
   }
@@ -433,18 +456,22 @@ class Simulation {
         if (is_active(parts_[i])) S::prepare_force(parts_[i], params_, dt_factor * bin_step(parts_[i].time_bin));
     }
     std::uint64_t pairs = 0;
+    if constexpr (symmetric_force) {
+      pairs = symmetric_force_stage();
+    } else {
 #pragma omp parallel reduction(+ : pairs)
-    {
-      std::vector<LeafHit> hits;
+      {
+        std::vector<LeafHit> hits;
 #pragma omp for schedule(dynamic, 1)
-      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-        Vec3 lo, hi;
-        double H_max;
-        active_bounds(node, lo, hi, H_max);
-        tree_.walk(lo, hi, H_max, WalkKind::symmetric, hits);
-        for (auto i = node.begin; i < node.end; ++i)
-          if (is_active(parts_[i])) pairs += force_particle(i, hits);
+        for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+          const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+          Vec3 lo, hi;
+          double H_max;
+          active_bounds(node, lo, hi, H_max);
+          tree_.walk(lo, hi, H_max, WalkKind::symmetric, hits);
+          for (auto i = node.begin; i < node.end; ++i)
+            if (is_active(parts_[i])) pairs += force_particle(i, hits);
+        }
       }
     }
     summary_.force_pairs += pairs;
@@ -464,21 +491,18 @@ class Simulation {
     const double Hi = K::gamma * pi.h;
     const double Hi2 = Hi * Hi;
     std::uint64_t pairs = 0;
+    const Vec3 xi = positions_[i];
     for (const auto& hit : hits) {
       const double reach = std::max(Hi, hit.H_max);
-      if (hit.distance2(pi.x) >= reach * reach) continue;
+      if (hit.distance2(xi) >= reach * reach) continue;
       for (auto j = hit.begin; j < hit.end; ++j) {
         if (j == i) continue;
-        const Part& pj = parts_[j];
-        const Vec3 dx = separation(pi.x, pj, hit);
+        const Vec3 dx = separation(xi, positions_[j], hit);
         const double r2 = norm2(dx);
-        const double Hj = K::gamma * pj.h;
+        const double Hj = supports_[j];
         if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
-        const double r = std::sqrt(r2);
-        const double r_inv = r > 0 ? 1.0 / r : 0.0;
-        const auto Wi = r2 < Hi2 ? kernels::evaluate<K>(r, hi_inv) : kernels::KernelValue{0, 0, 0};
-        const auto Wj = kernels::evaluate<K>(r, 1.0 / pj.h);
-        S::force_pair(pi, pj, ForcePair{dx, r, r_inv, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params_);
+        const Part& pj = parts_[j];
+        S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
         if (pj.time_bin > 0) min_bin = std::min(min_bin, pj.time_bin);
         max_bin = std::max(max_bin, pj.time_bin);
         ++pairs;
@@ -489,6 +513,22 @@ class Simulation {
     pi.max_ngb_bin = max_bin;
     return pairs;
   }
+
+  static ForcePair force_pair_geometry(const Vec3& dx, double r2, double hi_inv, double Hi2, double hj) {
+    const double r = std::sqrt(r2);
+    const double r_inv = r > 0 ? 1.0 / r : 0.0;
+    const auto Wi = r2 < Hi2 ? kernels::evaluate<K>(r, hi_inv) : kernels::KernelValue{0, 0, 0};
+    const auto Wj = kernels::evaluate<K>(r, 1.0 / hj);
+    return ForcePair{dx, r, r_inv, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w};
+  }
+
+  // Schemes whose pair force is antisymmetric and costly (GIZMO's Riemann flux) evaluate each
+  // pair of active particles once; see sim/simulation_symmetric_force.hpp.
+  static constexpr bool symmetric_force = requires { typename S::PairShare; };
+  std::uint64_t symmetric_force_stage();
+  template <class Share>
+  std::uint64_t symmetric_force_particle(std::uint32_t i, const std::vector<LeafHit>& hits, std::vector<Share>& shares,
+                                         std::uint32_t& lowest, std::uint32_t& highest);
 
   void gradient_stage() {
     if constexpr (S::has_gradient_loop) {
@@ -869,6 +909,8 @@ class Simulation {
   };
   std::vector<std::vector<std::uint32_t>> gradient_neighbours_;  // per thread, from the density loop
   std::vector<NeighbourSpan> neighbour_span_;                    // per particle
+  // Per work block, the shares its pairs left for partners (sim/simulation_symmetric_force.hpp).
+  typename SharesOf<S>::type shares_;
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   std::vector<std::int32_t> active_leaves_;
@@ -896,3 +938,4 @@ class Simulation {
 
 #include "sim/simulation_health.hpp"
 #include "sim/simulation_restart.hpp"
+#include "sim/simulation_symmetric_force.hpp"

@@ -65,18 +65,41 @@ inline double thermal_energy_flux(const Flux& F, const Vec3& u) {
 
 inline void atomic_add(double& target, double value) { std::atomic_ref<double>(target).fetch_add(value); }
 
-// One side of the flux pair. Policy supplies the Riemann flux, whether mass flows (MFV) and the
-// velocity u of the energy conversion (particle v for MFM, fluid w for MFV).
+// What active partners' evaluations left for a particle (the flux is antisymmetric: A_ji = -A_ij
+// swaps the Riemann states, so one solve serves both sides). Sums over pairs, added to the
+// particle's own rates by receive_flux.
+struct FluxShare {
+  double v_sig = 0;       // largest pair signal speed
+  double dh = 0;          // h-rate terms, before end_force's h/3
+  double dm = 0;          // + F_m
+  Vec3 dp;                // + F_p
+  double dE = 0;          // + (F_E - u.F_p + |u|^2 F_m / 2)
+  Vec3 mass_flux_dx;      // + F_m x_ij (MFV gravity work term)
+  double exchange_m = 0;  // conservative exchange: the same, times min(dt_i, dt_j)
+  Vec3 exchange_p;
+  double exchange_E = 0;
+};
+
+// The flux pair for i and, when `share` is given (j active), j's part of it, added to `share`. Policy supplies
+// the Riemann flux, whether mass flows (MFV) and the velocity u of the energy conversion
+// (particle v for MFM, fluid w for MFV).
 template <class Policy>
-void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const Params& params) {
+void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const Params& params,
+               FluxShare* share = nullptr) {
   // 1. Signal speed for the time step.
   const double c_sum = (pi.rho > 0 && pj.rho > 0) ? pi.c + pj.c : 0.0;
-  double d = dot(pi.w - pj.w, pair.dx);
+  const double w_dot_dx = dot(pi.w - pj.w, pair.dx);
+  double d = w_dot_dx;
   if constexpr (Policy::mass_flux) d = std::min(d, dot(pi.v - pj.v, pair.dx));
-  pi.v_sig = std::max(pi.v_sig, c_sum - 3.0 * std::min(0.0, d) * pair.r_inv);
+  const double v_sig = c_sum - 3.0 * std::min(0.0, d) * pair.r_inv;
+  pi.v_sig = std::max(pi.v_sig, v_sig);
 
   // 2. h rate, SPH form (fluid velocities, as SWIFT's dvdr); scaled by h/3 in end_force.
-  if (pj.rho > 0) pi.dh_dt -= pj.m / pj.rho * dot(pi.w - pj.w, pair.dx) * pair.dWi_dr * pair.r_inv;
+  if (pj.rho > 0) pi.dh_dt -= pj.m / pj.rho * w_dot_dx * pair.dWi_dr * pair.r_inv;
+  if (share) {
+    share->v_sig = std::max(share->v_sig, v_sig);
+    if (pi.rho > 0) share->dh += pi.m / pi.rho * w_dot_dx * pair.dWj_dr * pair.r_inv;
+  }
 
   // 3. Face area and normal.
   const Vec3 A = face_area(pi, pj, pair);
@@ -98,11 +121,19 @@ void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const 
 
   // 7. Accumulate the rates of i (F counts from i to j).
   const Vec3& u_i = Policy::mass_flux ? pi.w : pi.v;
+  const Vec3& u_j = Policy::mass_flux ? pj.w : pj.v;
   const double dE_i = thermal_energy_flux(F, u_i);
   pi.dm_dt -= F.mass;
   pi.dp_dt -= F.momentum;
   pi.dE_dt -= dE_i;
   if constexpr (Policy::mass_flux) pi.mass_flux_dx += F.mass * pair.dx;
+  const double dE_j = share ? thermal_energy_flux(F, u_j) : 0.0;
+  if (share) {
+    share->dm += F.mass;
+    share->dp += F.momentum;
+    share->dE += dE_j;
+    if constexpr (Policy::mass_flux) share->mass_flux_dx += F.mass * pair.dx;
+  }
 
   // HEAD conservative exchange: integrate over min(dt_i, dt_j) and give an inactive j its share.
   if (params.conservative_flux_exchange) {
@@ -111,13 +142,34 @@ void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const 
     pi.exchange_m -= F.mass * dt;
     for (int a = 0; a < 3; ++a) pi.exchange_p[a] -= F.momentum[a] * dt;
     pi.exchange_E -= dE_i * dt;
+    if (share) {
+      share->exchange_m += F.mass * dt;
+      share->exchange_p += F.momentum * dt;
+      share->exchange_E += dE_j * dt;
+    }
     if (!j_active && dt != 0) {
-      const Vec3& u_j = Policy::mass_flux ? pj.w : pj.v;
       if constexpr (Policy::mass_flux) atomic_add(pj.exchange_m, F.mass * dt);
       for (int a = 0; a < 3; ++a) atomic_add(pj.exchange_p[a], F.momentum[a] * dt);
       atomic_add(pj.exchange_E, thermal_energy_flux(F, u_j) * dt);
     }
   }
+}
+
+// Adds what the partners left to a particle's rates and clears the share for the next loop.
+template <class Policy>
+void receive_flux(GizmoPart& p, FluxShare& share) {
+  p.v_sig = std::max(p.v_sig, share.v_sig);
+  p.dh_dt -= share.dh;
+  p.dm_dt += share.dm;
+  p.dp_dt += share.dp;
+  p.dE_dt += share.dE;
+  if constexpr (Policy::mass_flux) p.mass_flux_dx += share.mass_flux_dx;
+  if (p.exchange_mode) {
+    p.exchange_m += share.exchange_m;
+    for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.exchange_p[a];
+    p.exchange_E += share.exchange_E;
+  }
+  share = {};
 }
 
 }  // namespace arena::gizmo

@@ -82,6 +82,14 @@ struct GizmoScheme {
   static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params& params) {
     flux_pair<Policy>(pi, pj, pair, params);
   }
+  // The flux is antisymmetric: the engine evaluates a pair of two active particles once and
+  // collects j's share (Simulation::symmetric_force_stage).
+  using PairShare = FluxShare;
+  static void force_pair_both(Part& pi, const Part& pj, const ForcePair& pair, const Params& params,
+                              PairShare& share_j) {
+    flux_pair<Policy>(pi, pj, pair, params, &share_j);
+  }
+  static void receive_pair(Part& p, PairShare& share) { receive_flux<Policy>(p, share); }
   static void end_force(Part& p) {
     p.dh_dt *= p.h / 3.0;
     p.a_hydro = p.m > 0 ? p.dp_dt * (1.0 / p.m) : Vec3{};  // informative; the drift uses the rates

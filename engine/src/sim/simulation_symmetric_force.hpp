@@ -1,0 +1,96 @@
+#pragma once
+// The force loop of schemes with an antisymmetric, costly pair force (GIZMO's Riemann flux):
+// each pair of two active particles is evaluated once, by its lower-index particle, which adds
+// its own side and leaves the partner's share in its work block's share array; every active
+// particle then takes the shares of all blocks, in block order. The active leaves are cut into
+// a fixed number of contiguous blocks (at least 8, more only with more threads), so the sums do
+// not depend on the thread count up to 8 threads or on the schedule. Both sides agree on which
+// pairs are in range because separation() is exactly antisymmetric. Included at the end of
+// sim/simulation.hpp.
+#include "sim/simulation.hpp"
+
+namespace arena {
+
+template <Scheme S, kernels::Kernel K>
+std::uint64_t Simulation<S, K>::symmetric_force_stage() {
+  const std::size_t blocks = std::max<std::size_t>(8, static_cast<std::size_t>(omp_get_max_threads()));
+  if (shares_.size() != blocks) shares_.assign(blocks, std::vector<typename S::PairShare>(parts_.size()));
+  // The particle-index range each block's shares reach, so that a particle skips the others.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
+  const std::size_t leaves = active_leaves_.size();
+  std::uint64_t pairs = 0;
+#pragma omp parallel reduction(+ : pairs)
+  {
+    std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t b = 0; b < blocks; ++b) {
+      std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
+      for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
+        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        Vec3 lo, hi;
+        double H_max;
+        active_bounds(node, lo, hi, H_max);
+        tree_.walk(lo, hi, H_max, WalkKind::symmetric, hits);
+        for (auto i = node.begin; i < node.end; ++i)
+          if (is_active(parts_[i])) pairs += symmetric_force_particle(i, hits, shares_[b], lowest, highest);
+      }
+      reach[b] = {lowest, highest};
+    }
+    // (implicit barrier: every share is written)
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t l = 0; l < leaves; ++l) {
+      const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+      for (auto i = node.begin; i < node.end; ++i) {
+        Part& p = parts_[i];
+        if (!is_active(p)) continue;
+        for (std::size_t b = 0; b < blocks; ++b)
+          if (i >= reach[b].first && i <= reach[b].second) S::receive_pair(p, shares_[b][i]);
+        S::end_force(p);
+      }
+    }
+  }
+  return pairs;
+}
+
+template <Scheme S, kernels::Kernel K>
+template <class Share>
+std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, const std::vector<LeafHit>& hits,
+                                                         std::vector<Share>& shares, std::uint32_t& lowest,
+                                                         std::uint32_t& highest) {
+  Part& pi = parts_[i];
+  S::force_reset(pi);
+  TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
+  const double hi_inv = 1.0 / pi.h;
+  const double Hi = supports_[i];
+  const double Hi2 = Hi * Hi;
+  const Vec3 xi = positions_[i];
+  std::uint64_t pairs = 0;
+  for (const auto& hit : hits) {
+    const double reach = std::max(Hi, hit.H_max);
+    if (hit.distance2(xi) >= reach * reach) continue;
+    for (auto j = hit.begin; j < hit.end; ++j) {
+      if (j == i) continue;
+      const Vec3 dx = separation(xi, positions_[j], hit);
+      const double r2 = norm2(dx);
+      const double Hj = supports_[j];
+      if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
+      const Part& pj = parts_[j];
+      ++pairs;
+      if (pj.time_bin > 0) min_bin = std::min(min_bin, pj.time_bin);
+      max_bin = std::max(max_bin, pj.time_bin);
+      if (!is_active(pj))
+        S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
+      else if (j > i) {
+        S::force_pair_both(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_, shares[j]);
+        lowest = std::min(lowest, j);
+        highest = std::max(highest, j);
+      }
+      // j < i, active: j evaluates the pair and leaves i's share.
+    }
+  }
+  pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
+  pi.max_ngb_bin = max_bin;
+  return pairs;
+}
+
+}  // namespace arena
