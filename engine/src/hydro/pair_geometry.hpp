@@ -14,7 +14,8 @@ struct DensityPair {
   kernels::KernelValue Wi;  // W(r, h_i) and its derivatives
 };
 
-// Symmetric pair with r_ij < max(H_i, H_j); evaluated once for each active side.
+// Symmetric pair with r_ij < max(H_i, H_j); evaluated once for each active side, or once per
+// pair for schemes with a PairShare (sim/simulation_symmetric_force.hpp).
 struct ForcePair {
   Vec3 dx;  // x_i - x_j
   double r;
