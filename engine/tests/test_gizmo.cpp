@@ -285,17 +285,26 @@ TEST(GizmoFaceLimiter, ClampsTheReconstruction) {
 }
 
 // ---- face area and the pair flux ---------------------------------------------------------------------
-TEST(GizmoFlux, PairFluxIsAntisymmetric) {
-  auto cloud = jittered_cloud(10, 0.2, 11);
+// A jittered cloud with rough primitives and gradients, its particles moving against the fluid,
+// ready for the MFV flux loop.
+namespace {
+Cloud flux_ready_cloud(unsigned seed, const Params& params) {
+  auto cloud = jittered_cloud(10, 0.2, seed);
   density_loop(cloud);
   gradient_loop(cloud, rough_field);
-  Params params;
   for (auto& p : cloud.parts) {
     p.v = p.w + Vec3{0.05, -0.02, 0.01};
     p.m = p.rho * p.volume;
     update_sound_speed(p);
     GizmoMfv::prepare_force(p, params, 0.0);
   }
+  return cloud;
+}
+}  // namespace
+
+TEST(GizmoFlux, PairFluxIsAntisymmetric) {
+  Params params;
+  auto cloud = flux_ready_cloud(11, params);
   // Pick an interior pair and compare the two one-sided updates.
   const std::size_t i = (5 * 10 + 5) * 10 + 5, j = i + 1;
   auto& a = cloud.parts[i];
@@ -320,16 +329,8 @@ TEST(GizmoFlux, PairFluxIsAntisymmetric) {
 // The engine evaluates a pair of two active particles once (Simulation::symmetric_force_stage):
 // j's share must be what j's own evaluation of the pair adds to its rates.
 TEST(GizmoFlux, SharedEvaluationGivesBothSides) {
-  auto cloud = jittered_cloud(10, 0.2, 12);
-  density_loop(cloud);
-  gradient_loop(cloud, rough_field);
   Params params;
-  for (auto& p : cloud.parts) {
-    p.v = p.w + Vec3{0.05, -0.02, 0.01};
-    p.m = p.rho * p.volume;
-    update_sound_speed(p);
-    GizmoMfv::prepare_force(p, params, 0.0);
-  }
+  auto cloud = flux_ready_cloud(12, params);
   const std::size_t i = (5 * 10 + 5) * 10 + 5, j = i + 10;
   const auto& a = cloud.parts[i];
   const auto& b = cloud.parts[j];

@@ -305,6 +305,17 @@ class Simulation {
     summary_.particle_updates += active_count_;
   }
 
+  // Walks the tree for the active particles of active leaf l (their supports times `margin`);
+  // returns the leaf.
+  const TreeNode& walk_active_leaf(std::size_t l, WalkKind kind, double margin, std::vector<LeafHit>& hits) const {
+    const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+    Vec3 lo, hi;
+    double H_max;
+    active_bounds(node, lo, hi, H_max);
+    tree_.walk(lo, hi, margin * H_max, kind, hits);
+    return node;
+  }
+
   // Bounding box and largest support of the active particles of a leaf.
   void active_bounds(const TreeNode& node, Vec3& lo, Vec3& hi, double& H_max) const {
     constexpr double inf = std::numeric_limits<double>::infinity();
@@ -371,11 +382,7 @@ class Simulation {
       if constexpr (S::has_gradient_loop) gradient_neighbours_[omp_get_thread_num()].clear();
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-        Vec3 lo, hi;
-        double H_max;
-        active_bounds(node, lo, hi, H_max);
-        tree_.walk(lo, hi, search_margin * H_max, WalkKind::gather, hits);
+        const TreeNode& node = walk_active_leaf(l, WalkKind::gather, search_margin, hits);
         for (auto i = node.begin; i < node.end; ++i) {
           Part& p = parts_[i];
           if (!is_active(p)) continue;
@@ -464,11 +471,7 @@ class Simulation {
         std::vector<LeafHit> hits;
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-          const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-          Vec3 lo, hi;
-          double H_max;
-          active_bounds(node, lo, hi, H_max);
-          tree_.walk(lo, hi, H_max, WalkKind::symmetric, hits);
+          const TreeNode& node = walk_active_leaf(l, WalkKind::symmetric, 1.0, hits);
           for (auto i = node.begin; i < node.end; ++i)
             if (is_active(parts_[i])) pairs += force_particle(i, hits);
         }
@@ -486,12 +489,26 @@ class Simulation {
   std::uint64_t force_particle(std::uint32_t i, const std::vector<LeafHit>& hits) {
     Part& pi = parts_[i];
     S::force_reset(pi);
-    TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
     const double hi_inv = 1.0 / pi.h;
-    const double Hi = K::gamma * pi.h;
+    const double Hi2 = supports_[i] * supports_[i];
+    const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
+      const Part& pj = parts_[j];
+      S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
+    });
+    S::end_force(pi);
+    return pairs;
+  }
+
+  // Calls visit(j, dx, r2) for every force partner j of particle i among the hit leaves
+  // (r_ij < max(H_i, H_j)), in hit order; then sets i's neighbour-bin extrema for the limiter.
+  // Returns the number of partners.
+  template <class Visit>
+  std::uint64_t for_each_force_partner(std::uint32_t i, const std::vector<LeafHit>& hits, Visit&& visit) {
+    TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
+    const double Hi = supports_[i];
     const double Hi2 = Hi * Hi;
-    std::uint64_t pairs = 0;
     const Vec3 xi = positions_[i];
+    std::uint64_t pairs = 0;
     for (const auto& hit : hits) {
       const double reach = std::max(Hi, hit.H_max);
       if (hit.distance2(xi) >= reach * reach) continue;
@@ -501,14 +518,14 @@ class Simulation {
         const double r2 = norm2(dx);
         const double Hj = supports_[j];
         if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
-        const Part& pj = parts_[j];
-        S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
-        if (pj.time_bin > 0) min_bin = std::min(min_bin, pj.time_bin);
-        max_bin = std::max(max_bin, pj.time_bin);
+        visit(j, dx, r2);
+        const TimeBin bin = parts_[j].time_bin;
+        if (bin > 0) min_bin = std::min(min_bin, bin);
+        max_bin = std::max(max_bin, bin);
         ++pairs;
       }
     }
-    S::end_force(pi);
+    Part& pi = parts_[i];
     pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
     pi.max_ngb_bin = max_bin;
     return pairs;

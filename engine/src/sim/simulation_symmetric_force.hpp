@@ -26,11 +26,7 @@ std::uint64_t Simulation<S, K>::symmetric_force_stage() {
     for (std::size_t b = 0; b < blocks; ++b) {
       std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
       for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-        Vec3 lo, hi;
-        double H_max;
-        active_bounds(node, lo, hi, H_max);
-        tree_.walk(lo, hi, H_max, WalkKind::symmetric, hits);
+        const TreeNode& node = walk_active_leaf(l, WalkKind::symmetric, 1.0, hits);
         for (auto i = node.begin; i < node.end; ++i)
           if (is_active(parts_[i])) pairs += symmetric_force_particle(i, hits, shares_[b], lowest, highest);
       }
@@ -59,38 +55,19 @@ std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, const 
                                                          std::uint32_t& highest) {
   Part& pi = parts_[i];
   S::force_reset(pi);
-  TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
   const double hi_inv = 1.0 / pi.h;
-  const double Hi = supports_[i];
-  const double Hi2 = Hi * Hi;
-  const Vec3 xi = positions_[i];
-  std::uint64_t pairs = 0;
-  for (const auto& hit : hits) {
-    const double reach = std::max(Hi, hit.H_max);
-    if (hit.distance2(xi) >= reach * reach) continue;
-    for (auto j = hit.begin; j < hit.end; ++j) {
-      if (j == i) continue;
-      const Vec3 dx = separation(xi, positions_[j], hit);
-      const double r2 = norm2(dx);
-      const double Hj = supports_[j];
-      if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
-      const Part& pj = parts_[j];
-      ++pairs;
-      if (pj.time_bin > 0) min_bin = std::min(min_bin, pj.time_bin);
-      max_bin = std::max(max_bin, pj.time_bin);
-      if (!is_active(pj))
-        S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
-      else if (j > i) {
-        S::force_pair_both(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_, shares[j]);
-        lowest = std::min(lowest, j);
-        highest = std::max(highest, j);
-      }
-      // j < i, active: j evaluates the pair and leaves i's share.
+  const double Hi2 = supports_[i] * supports_[i];
+  return for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
+    const Part& pj = parts_[j];
+    if (!is_active(pj)) {
+      S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
+    } else if (j > i) {
+      S::force_pair_both(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_, shares[j]);
+      lowest = std::min(lowest, j);
+      highest = std::max(highest, j);
     }
-  }
-  pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
-  pi.max_ngb_bin = max_bin;
-  return pairs;
+    // j < i, active: j evaluates the pair and leaves i's share.
+  });
 }
 
 }  // namespace arena
