@@ -432,6 +432,24 @@ TYPED_TEST(GizmoRun, ThreadCountDoesNotChangeResults) {
   }
 }
 
+// The symmetric flux loop takes its pairs from the Verlet lists: a skin so thin that the lists
+// keep being rebuilt and one that lasts the run give the same bits (see test_simulation.cpp).
+TYPED_TEST(GizmoRun, NeighbourListScaleDoesNotChangeResults) {
+  using S = TypeParam;
+  const auto ic = test::stirred_box(8);
+  auto thin = test::config_for("gizmo_thin_skin", 0.01);
+  thin.list_scale = 1.16;
+  auto thick = test::config_for("gizmo_thick_skin", 0.01);
+  thick.list_scale = 2.0;
+  const auto a = run<S>(ic, thin);
+  const auto b = run<S>(ic, thick);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].x.x, b[i].x.x) << "particle " << a[i].id;
+    ASSERT_EQ(a[i].momentum.y, b[i].momentum.y) << "particle " << a[i].id;
+    ASSERT_EQ(a[i].energy, b[i].energy) << "particle " << a[i].id;
+  }
+}
+
 TEST(GizmoMfmRun, MassesNeverChange) {
   const auto ic = test::stirred_box(10, 60.0);  // a hot spot: individual steps, shocks
   const auto parts = run<GizmoMfm>(ic, test::config_for("gizmo_mfm_mass", 0.02));

@@ -93,3 +93,51 @@ TYPED_TEST(SchemeTest, ThreadCountDoesNotChangeResults) {
     ASSERT_EQ(one[i].rho, two[i].rho);
   }
 }
+
+// The Verlet lists are a cache of the tree walk: any list scale, from a skin so thin that the
+// density loop keeps falling back to the tree to one that lasts the whole run, must give the
+// same bits. A list missing a partner would change the sums.
+TYPED_TEST(SchemeTest, NeighbourListScaleDoesNotChangeResults) {
+  using S = TypeParam;
+  const auto ic = test::stirred_box(10);
+  std::vector<std::vector<typename S::Part>> runs;
+  std::vector<std::uint64_t> builds;
+  for (double scale : {1.16, 1.25, 2.0}) {
+    auto config = test::config_for("list_scale", 0.05);
+    config.list_scale = scale;
+    Simulation<S, Wendland> sim(config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))),
+                                ic, {});
+    sim.initialise();
+    while (!sim.finished()) sim.step();
+    builds.push_back(sim.summary().list_builds);
+    runs.push_back(sim.particles());
+  }
+  EXPECT_GT(builds[0], builds[2]) << "the thin skin must force more list builds";
+  for (std::size_t k = 1; k < runs.size(); ++k)
+    for (std::size_t i = 0; i < runs[0].size(); ++i) {
+      ASSERT_EQ(runs[0][i].x.x, runs[k][i].x.x) << "particle " << runs[0][i].id;
+      ASSERT_EQ(runs[0][i].v.y, runs[k][i].v.y) << "particle " << runs[0][i].id;
+      ASSERT_EQ(runs[0][i].rho, runs[k][i].rho) << "particle " << runs[0][i].id;
+    }
+}
+
+// A uniform flow carries particles across the periodic faces many times: pairs across the faces
+// (particles wrapped, tree coordinates not) must feel no force.
+TYPED_TEST(SchemeTest, UniformFlowAcrossPeriodicFacesStaysUniform) {
+  using S = TypeParam;
+  auto ic = test::lattice(8, 2.0, 0.75, 0.0);
+  const Vec3 flow{0.9, -0.6, 0.3};
+  for (auto& v : ic.v) v = flow;
+  const auto parts = run<S>(ic, test::config_for("uniform_flow", 2.5));
+  for (const auto& p : parts) {
+    ASSERT_LT(norm(p.v - flow), 1e-10) << "particle " << p.id;
+    ASSERT_NEAR(S::internal_energy(p), 0.75, 1e-10);
+    ASSERT_TRUE(ic.box.inside(p.x)) << "particle " << p.id << " left the box";
+  }
+  // Each particle moved 2.7 box lengths in x: its final place is the lattice shifted by the flow.
+  for (const auto& p : parts) {
+    Vec3 expected = ic.x[p.id - 1] + 2.5 * flow;
+    ic.box.wrap(expected);
+    ASSERT_LT(norm(ic.box.nearest(p.x - expected)), 1e-9) << "particle " << p.id;
+  }
+}

@@ -10,14 +10,15 @@ struct Box {
   Vec3 size{1, 1, 1};
   bool periodic = true;
 
-  // Nearest periodic image of the separation of two positions inside the box (identity in an
-  // open box).
-  Vec3 nearest(Vec3 dx) const {
+  // Nearest periodic image of the separation of two positions (identity in an open box). The
+  // positions lie within a fraction of a period of [0, L) (the neighbour tree keeps particles
+  // that wrapped since its build unwrapped), so one conditional shift per axis suffices; it is
+  // written as selects because neighbour loops call it per pair and the sign is unpredictable.
+  [[gnu::always_inline]] Vec3 nearest(Vec3 dx) const {
     if (!periodic) return dx;
     for (int a = 0; a < 3; ++a) {
-      // Positions lie in [0, L): one conditional shift per axis suffices (cheaper than rounding).
-      if (dx[a] > 0.5 * size[a]) dx[a] -= size[a];
-      else if (dx[a] < -0.5 * size[a]) dx[a] += size[a];
+      const double L = size[a], d = dx[a];
+      dx[a] = d > 0.5 * L ? d - L : (d < -0.5 * L ? d + L : d);
     }
     return dx;
   }

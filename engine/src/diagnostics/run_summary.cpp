@@ -64,6 +64,7 @@ void write_run_summary(const std::string& path, const RunSummary& s) {
   out << "  \"density_pairs\": " << s.density_pairs << ",\n";
   out << "  \"force_pairs\": " << s.force_pairs << ",\n";
   out << "  \"tree_rebuilds\": " << s.tree_rebuilds << ",\n";
+  out << "  \"list_builds\": " << s.list_builds << ",\n";
   out << "  \"h_iterations\": " << s.h_iterations << ",\n";
   out << "  \"vacuum_particles\": " << s.vacuum_particles << ",\n";
   out << "  \"peak_memory_mb\": " << number(s.peak_memory_mb) << ",\n";

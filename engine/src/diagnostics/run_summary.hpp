@@ -16,7 +16,7 @@ struct RunSummary {
   double wall_seconds = 0;
   std::map<std::string, double> phases;  // seconds per phase
   std::uint64_t steps = 0, particle_updates = 0, pair_interactions = 0;
-  std::uint64_t density_pairs = 0, force_pairs = 0, tree_rebuilds = 0, h_iterations = 0;
+  std::uint64_t density_pairs = 0, force_pairs = 0, tree_rebuilds = 0, list_builds = 0, h_iterations = 0;
   std::uint64_t vacuum_particles = 0;  // GIZMO: most particles seen at once in the rescue's vacuum state
   double peak_memory_mb = 0;
   double time_end = 0, time_reached = 0;

@@ -142,8 +142,8 @@ void NeighbourTree::refit_node(std::int32_t index, std::span<const Vec3> x, std:
   nodes_[index].H_max = H_max;
 }
 
-void NeighbourTree::walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind,
-                         std::vector<LeafHit>& out) const {
+void NeighbourTree::walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind, std::vector<LeafHit>& out,
+                         double H_scale) const {
   out.clear();
   if (nodes_.empty()) return;
   Vec3 centre, half;
@@ -156,7 +156,7 @@ void NeighbourTree::walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind
   stack[top++] = 0;
   while (top > 0) {
     const TreeNode& node = nodes_[stack[--top]];
-    const double reach = kind == WalkKind::symmetric ? std::max(radius, node.H_max) : radius;
+    const double reach = kind == WalkKind::symmetric ? std::max(radius, H_scale * node.H_max) : radius;
     double dist2 = 0;
     Vec3 shift;
     double overlap = 0;  // how close the pair of boxes comes to half a period

@@ -58,8 +58,9 @@ class NeighbourTree {
   void refit(std::span<const Vec3> x, std::span<const double> H);
 
   // Leaves that may hold partners of any particle in [lo, hi] with support up to `radius`:
-  // gather asks dist < radius, symmetric asks dist < max(radius, node H_max).
-  void walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind, std::vector<LeafHit>& out) const;
+  // gather asks dist < radius, symmetric asks dist < max(radius, H_scale * node H_max).
+  void walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind, std::vector<LeafHit>& out,
+            double H_scale = 1.0) const;
 
   const std::vector<TreeNode>& nodes() const { return nodes_; }
   const std::vector<std::int32_t>& leaves() const { return leaves_; }

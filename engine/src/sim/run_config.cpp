@@ -28,6 +28,7 @@ RunConfig read_run_config(ParameterFile& file) {
   c.ic_file = file.resolve_path(file.require_string("InitialConditions.file_name"));
   c.periodic = file.get_bool("InitialConditions.periodic", true);
   c.smoothing_length_scaling = file.get_double("InitialConditions.smoothing_length_scaling", 1.0);
+  c.list_scale = file.get_double("Neighbours.list_scale", 0.0);
 
   c.snapshot_basename = file.get_string("Snapshots.basename", c.snapshot_basename);
   c.output_dir = file.resolve_path(file.get_string("Snapshots.output_dir", "."));
@@ -67,6 +68,8 @@ RunConfig read_run_config(ParameterFile& file) {
   check(c.h_solver.max_iterations > 0, "SPH.max_ghost_iterations", "must be positive");
   check(c.time_end > c.time_begin, "TimeIntegration.time_end", "must be after time_begin");
   check(c.dt_min > 0 && c.dt_min <= c.dt_max, "TimeIntegration.dt_min", "must be positive and at most dt_max");
+  check(c.list_scale == 0 || (c.list_scale > 1.15 && c.list_scale <= 3), "Neighbours.list_scale",
+        "must be 0 (automatic) or in (1.15, 3]: the density gather reaches 1.15 H");
   check(c.smoothing_length_scaling > 0, "InitialConditions.smoothing_length_scaling", "must be positive");
   check(c.output_delta_time >= 0, "Snapshots.delta_time", "must not be negative");
   check(c.damping_time >= 0, "Relaxation.damping_time", "must not be negative");

@@ -27,6 +27,9 @@ struct RunConfig {
   std::string ic_file;
   bool periodic = true;
   double smoothing_length_scaling = 1.0;
+  // Neighbours.list_scale: Verlet lists reach this times H at their build (0: the engine's
+  // choice per scheme family). Only speed depends on it; results are identical.
+  double list_scale = 0;
 
   std::string snapshot_basename = "snapshot";
   std::string output_dir = ".";

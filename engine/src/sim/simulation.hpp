@@ -25,6 +25,7 @@
 #include "hydro/h_solver.hpp"
 #include "hydro/scheme_concept.hpp"
 #include "io/hdf5_io.hpp"
+#include "neighbours/neighbour_lists.hpp"
 #include "neighbours/tree.hpp"
 #include "restart/restart_file.hpp"
 #include "restart/termination.hpp"
@@ -214,7 +215,15 @@ class Simulation {
     std::snprintf(text, sizeof text, "%.6g", value);
     return text;
   }
-  static constexpr double search_margin = 1.15;  // neighbour lists gathered to 1.15 H
+  static constexpr double search_margin = 1.15;  // density candidates gathered to 1.15 H
+  // Verlet lists reach list_scale H at their build: what lies beyond the density gather is the
+  // skin that particle motion and growing h use up before the lists must be rebuilt. GIZMO's
+  // steps are several times shorter, so a thinner skin lasts as many steps (measured best on
+  // Gresho N = 16: 1.2 for GIZMO, 1.25 for SPH). Results do not depend on it.
+  double list_scale() const {
+    if (config_.list_scale > 0) return config_.list_scale;
+    return symmetric_force ? 1.2 : 1.25;
+  }
 
   // ---- neighbour tree -------------------------------------------------------------------
   void rebuild_tree() {
@@ -239,6 +248,7 @@ class Simulation {
     tree_.build(positions_, supports_, box_);
     index_leaves();
     needs_rebuild_ = false;
+    lists_valid_ = false;  // particle indices changed
     ++summary_.tree_rebuilds;
     phase("tree") += omp_get_wtime() - start;
   }
@@ -252,7 +262,7 @@ class Simulation {
     for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
   }
 
-  // Refit every step; rebuild the Morton order only when particles wrapped or moved far.
+  // Refit every step; rebuild the Morton order only when particles moved far from the build.
   void update_tree() {
     if (needs_rebuild_) return rebuild_tree();
     const auto start = omp_get_wtime();
@@ -262,10 +272,25 @@ class Simulation {
 
   void refit_tree() {
     for (std::size_t i = 0; i < parts_.size(); ++i) {
-      positions_[i] = parts_[i].x;
+      positions_[i] = tree_position(i);
       supports_[i] = K::gamma * parts_[i].h;
     }
     tree_.refit(positions_, supports_);
+  }
+
+  // The tree's coordinates stay continuous between builds: a particle that wrapped around the
+  // periodic box since the build keeps its unwrapped position here (p.x is wrapped), so that its
+  // leaf's box stays small and the Morton order need not be rebuilt when particles wrap. Pair
+  // separations are taken from these coordinates, nearest image.
+  Vec3 tree_position(std::size_t i) const {
+    Vec3 x = parts_[i].x;
+    if (!box_.periodic) return x;
+    for (int a = 0; a < 3; ++a) {
+      const double L = box_.size[a], d = x[a] - x_at_build_[i][a];
+      if (d > 0.5 * L) x[a] -= L;
+      else if (d < -0.5 * L) x[a] += L;
+    }
+    return x;
   }
 
   bool is_active(const Part& p) const { return arena::end_of_step(p) == ti_current_; }
@@ -305,40 +330,58 @@ class Simulation {
     summary_.particle_updates += active_count_;
   }
 
-  // Walks the tree for the active particles of active leaf l (their supports times `margin`);
-  // returns the leaf.
-  const TreeNode& walk_active_leaf(std::size_t l, WalkKind kind, double margin, std::vector<LeafHit>& hits) const {
-    const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-    Vec3 lo, hi;
-    double H_max;
-    active_bounds(node, lo, hi, H_max);
-    tree_.walk(lo, hi, margin * H_max, kind, hits);
-    return node;
-  }
-
-  // Bounding box and largest support of the active particles of a leaf.
-  void active_bounds(const TreeNode& node, Vec3& lo, Vec3& hi, double& H_max) const {
-    constexpr double inf = std::numeric_limits<double>::infinity();
-    lo = {inf, inf, inf};
-    hi = {-inf, -inf, -inf};
-    H_max = 0;
-    for (auto i = node.begin; i < node.end; ++i) {
-      const Part& p = parts_[i];
-      if (!is_active(p)) continue;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], p.x[a]);
-        hi[a] = std::max(hi[a], p.x[a]);
-      }
-      H_max = std::max(H_max, K::gamma * p.h);
-    }
-  }
-
   // Separation x_i - x_j for a particle of a hit leaf (nearest image). Exactly antisymmetric in
   // i and j (IEEE subtraction is), so both sides of a pair agree on whether it is in range.
-  Vec3 separation(const Vec3& xi, const Part& pj, const LeafHit& hit) const { return separation(xi, pj.x, hit); }
   Vec3 separation(const Vec3& xi, const Vec3& xj, const LeafHit& hit) const {
     if (hit.needs_nearest_image) return box_.nearest(xi - xj);
     return (xi - xj) - hit.shift;
+  }
+
+  // ---- neighbour lists ---------------------------------------------------------------------
+  double list_displacement() const { return std::sqrt(list_drift2_); }
+
+  // Rebuilds the lists unless every particle's reach (margin H) still fits in its list with the
+  // skin left (NeighbourLists::covers): before the density loop with the gather margin, before
+  // the force loop, after h changed, with margin 1.
+  void ensure_lists(double margin) {
+    bool valid = lists_valid_;
+    if (valid) {
+      const double D = list_displacement();
+#pragma omp parallel for schedule(static) reduction(&& : valid)
+      for (std::size_t i = 0; i < parts_.size(); ++i)
+        valid = valid && lists_.covers(static_cast<std::uint32_t>(i), margin * supports_[i], D);
+    }
+    if (valid) return;
+    const auto start = omp_get_wtime();
+    lists_.build(tree_, positions_, supports_, list_scale());
+    x_at_list_ = positions_;
+    list_drift2_ = 0;
+    lists_valid_ = true;
+    ++summary_.list_builds;
+    phase("lists") += omp_get_wtime() - start;
+  }
+
+  // All j != i within `radius` of particle i: from its list when that covers the radius (the
+  // h solve may ask for more), else from a walk of the tree. Either way in tree-walk order.
+  void gather(std::uint32_t i, double radius, std::vector<LeafHit>& hits, std::vector<NeighbourEntry>& list) const {
+    if (!lists_.covers(i, radius, list_displacement())) {
+      tree_.walk(positions_[i], positions_[i], radius, WalkKind::gather, hits);
+      return gather_list(i, radius, hits, list);
+    }
+    list.clear();
+    const Vec3 xi = positions_[i];
+    const double radius2 = radius * radius;
+    for (const auto j : lists_.of(i)) {
+      const Vec3 dx = box_.nearest(xi - positions_[j]);
+      const double r2 = norm2(dx);
+      if (r2 >= radius2) continue;
+      auto& e = list.emplace_back();
+      e.j = j;
+      e.dx = dx;
+      e.r2 = r2;
+      e.r = std::sqrt(r2);
+      e.W = {};
+    }
   }
 
   // All j != i within `radius` of particle i among the hit leaves.
@@ -368,6 +411,7 @@ class Simulation {
 
   // ---- density and h (PHYSICS.md 1.4, 1.5) -------------------------------------------------
   void density_stage() {
+    ensure_lists(search_margin);
     const auto start = omp_get_wtime();
     std::atomic<std::uint64_t> failed_id{0};
     std::uint64_t pairs = 0, iterations = 0;
@@ -377,22 +421,21 @@ class Simulation {
     }
 #pragma omp parallel reduction(+ : pairs, iterations)
     {
-      std::vector<LeafHit> hits, own_hits;
+      std::vector<LeafHit> hits;
       std::vector<NeighbourEntry> list;
       if constexpr (S::has_gradient_loop) gradient_neighbours_[omp_get_thread_num()].clear();
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-        const TreeNode& node = walk_active_leaf(l, WalkKind::gather, search_margin, hits);
+        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
         for (auto i = node.begin; i < node.end; ++i) {
           Part& p = parts_[i];
           if (!is_active(p)) continue;
           double gathered = search_margin * K::gamma * p.h;
-          gather_list(i, gathered, hits, list);
+          gather(i, gathered, hits, list);
           auto ensure_radius = [&](double H) {
             if (H <= gathered) return;
             gathered = search_margin * H;
-            tree_.walk(p.x, p.x, gathered, WalkKind::gather, own_hits);
-            gather_list(i, gathered, own_hits, list);
+            gather(i, gathered, hits, list);
           };
           const auto result = solve_smoothing_length<K>(p.h, list, config_.h_solver, ensure_radius);
           if (!result.converged) failed_id = p.id;
@@ -453,6 +496,7 @@ class Simulation {
   // ---- gradient (ANARCHY, GIZMO) and force ---------------------------------------------------
   void force_stage() {
     refit_tree();  // supports changed in the h solve
+    ensure_lists(1.0);
     if constexpr (S::has_gradient_loop) gradient_stage();
     const auto start = omp_get_wtime();
     const double dt_factor = timeline_.time_base();
@@ -466,15 +510,11 @@ class Simulation {
     if constexpr (symmetric_force) {
       pairs = symmetric_force_stage();
     } else {
-#pragma omp parallel reduction(+ : pairs)
-      {
-        std::vector<LeafHit> hits;
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-          const TreeNode& node = walk_active_leaf(l, WalkKind::symmetric, 1.0, hits);
-          for (auto i = node.begin; i < node.end; ++i)
-            if (is_active(parts_[i])) pairs += force_particle(i, hits);
-        }
+#pragma omp parallel for schedule(dynamic, 1) reduction(+ : pairs)
+      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        for (auto i = node.begin; i < node.end; ++i)
+          if (is_active(parts_[i])) pairs += force_particle(i);
       }
     }
     summary_.force_pairs += pairs;
@@ -486,12 +526,12 @@ class Simulation {
     }
   }
 
-  std::uint64_t force_particle(std::uint32_t i, const std::vector<LeafHit>& hits) {
+  std::uint64_t force_particle(std::uint32_t i) {
     Part& pi = parts_[i];
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
     const double Hi2 = supports_[i] * supports_[i];
-    const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
+    const auto pairs = for_each_force_partner(i, [&](std::uint32_t j, const Vec3& dx, double r2) {
       const Part& pj = parts_[j];
       S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
     });
@@ -499,31 +539,26 @@ class Simulation {
     return pairs;
   }
 
-  // Calls visit(j, dx, r2) for every force partner j of particle i among the hit leaves
-  // (r_ij < max(H_i, H_j)), in hit order; then sets i's neighbour-bin extrema for the limiter.
-  // Returns the number of partners.
+  // Calls visit(j, dx, r2) for every force partner j of particle i (r_ij < max(H_i, H_j)), in
+  // list order; then sets i's neighbour-bin extrema for the limiter. Returns the number of
+  // partners. The lists cover every partner: ensure_lists(1.0) ran after the last h change.
   template <class Visit>
-  std::uint64_t for_each_force_partner(std::uint32_t i, const std::vector<LeafHit>& hits, Visit&& visit) {
+  std::uint64_t for_each_force_partner(std::uint32_t i, Visit&& visit) {
     TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
     const double Hi = supports_[i];
     const double Hi2 = Hi * Hi;
     const Vec3 xi = positions_[i];
     std::uint64_t pairs = 0;
-    for (const auto& hit : hits) {
-      const double reach = std::max(Hi, hit.H_max);
-      if (hit.distance2(xi) >= reach * reach) continue;
-      for (auto j = hit.begin; j < hit.end; ++j) {
-        if (j == i) continue;
-        const Vec3 dx = separation(xi, positions_[j], hit);
-        const double r2 = norm2(dx);
-        const double Hj = supports_[j];
-        if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
-        visit(j, dx, r2);
-        const TimeBin bin = parts_[j].time_bin;
-        if (bin > 0) min_bin = std::min(min_bin, bin);
-        max_bin = std::max(max_bin, bin);
-        ++pairs;
-      }
+    for (const auto j : lists_.of(i)) {
+      const Vec3 dx = box_.nearest(xi - positions_[j]);
+      const double r2 = norm2(dx);
+      const double Hj = supports_[j];
+      if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
+      visit(j, dx, r2);
+      const TimeBin bin = parts_[j].time_bin;
+      if (bin > 0) min_bin = std::min(min_bin, bin);
+      max_bin = std::max(max_bin, bin);
+      ++pairs;
     }
     Part& pi = parts_[i];
     pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
@@ -544,8 +579,8 @@ class Simulation {
   static constexpr bool symmetric_force = requires { typename S::PairShare; };
   std::uint64_t symmetric_force_stage();
   template <class Share>
-  std::uint64_t symmetric_force_particle(std::uint32_t i, const std::vector<LeafHit>& hits, std::vector<Share>& shares,
-                                         std::uint32_t& lowest, std::uint32_t& highest);
+  std::uint64_t symmetric_force_particle(std::uint32_t i, std::vector<Share>& shares, std::uint32_t& lowest,
+                                         std::uint32_t& highest);
 
   void gradient_stage() {
     if constexpr (S::has_gradient_loop) {
@@ -562,7 +597,7 @@ class Simulation {
           const auto* neighbours = gradient_neighbours_[span.thread].data() + span.offset;
           for (std::uint32_t k = 0; k < span.count; ++k) {
             const Part& pj = parts_[neighbours[k]];
-            const Vec3 dx = box_.nearest(pi.x - pj.x);
+            const Vec3 dx = box_.nearest(positions_[i] - positions_[neighbours[k]]);
             const double r = std::sqrt(norm2(dx));
             S::gradient_pair(pi, pj, DensityPair{dx, r, kernels::evaluate<K>(r, h_inv)});
           }
@@ -672,19 +707,20 @@ class Simulation {
         Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
         double H_max = 0;
         for (std::size_t k = group_begin[g]; k < group_begin[g + 1]; ++k) {
-          const Part& p = parts_[candidates[k]];
-          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p.x[a]), hi[a] = std::max(hi[a], p.x[a]);
-          H_max = std::max(H_max, K::gamma * p.h);
+          const Vec3& x = positions_[candidates[k]];
+          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], x[a]), hi[a] = std::max(hi[a], x[a]);
+          H_max = std::max(H_max, supports_[candidates[k]]);
         }
         tree_.walk(lo, hi, H_max, WalkKind::gather, hits);
         for (std::size_t k = group_begin[g]; k < group_begin[g + 1]; ++k) {
           const Part& pi = parts_[candidates[k]];
-          const double H = K::gamma * pi.h;
+          const Vec3& xi = positions_[candidates[k]];
+          const double H = supports_[candidates[k]];
           for (const auto& hit : hits) {
-            if (hit.distance2(pi.x) >= H * H) continue;
+            if (hit.distance2(xi) >= H * H) continue;
             for (auto j = hit.begin; j < hit.end; ++j) {
               Part& pj = parts_[j];
-              if (pj.time_bin <= pi.time_bin + 2 || norm2(separation(pi.x, pj, hit)) >= H * H) continue;
+              if (pj.time_bin <= pi.time_bin + 2 || norm2(separation(xi, positions_[j], hit)) >= H * H) continue;
               std::atomic_ref<int> wake(pj.wake_bin);
               int current = wake.load();
               while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
@@ -742,16 +778,19 @@ class Simulation {
     if (ti == ti_drift_) return;
     const auto start = omp_get_wtime();
     const double dt = timeline_.duration(ti - ti_drift_);
-    bool wrapped = false, moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : wrapped, moved)
+    bool moved = false;
+    double list_drift2 = list_drift2_;
+#pragma omp parallel for schedule(static) reduction(|| : moved) reduction(max : list_drift2)
     for (std::size_t i = 0; i < parts_.size(); ++i) {
       Part& p = parts_[i];
       p.x += p.v_full * dt;
       S::drift(p, dt);
-      wrapped = box_.wrap(p.x) || wrapped;
-      moved = moved || norm2(p.x - x_at_build_[i]) > rebuild_distance2_;
+      box_.wrap(p.x);
+      moved = moved || norm2(box_.nearest(p.x - x_at_build_[i])) > rebuild_distance2_;
+      if (lists_valid_) list_drift2 = std::max(list_drift2, norm2(box_.nearest(p.x - x_at_list_[i])));
     }
-    needs_rebuild_ = needs_rebuild_ || wrapped || moved;
+    list_drift2_ = list_drift2;
+    needs_rebuild_ = needs_rebuild_ || moved;
     ti_drift_ = ti;
     phase("kick_drift") += omp_get_wtime() - start;
   }
@@ -919,6 +958,10 @@ class Simulation {
   NeighbourTree tree_;
   std::vector<Vec3> positions_, x_at_build_;
   std::vector<double> supports_;
+  NeighbourLists lists_;
+  std::vector<Vec3> x_at_list_;  // positions at the lists' build
+  double list_drift2_ = 0;       // largest squared displacement since then
+  bool lists_valid_ = false;
   std::vector<std::int32_t> leaf_of_;
   std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
   struct NeighbourSpan {

@@ -18,7 +18,8 @@ void Simulation<S, K>::save_state(RestartWriter& out, double wall_seconds) const
   out.put(initial_totals_), out.put(have_initial_totals_), out.put(rebuild_distance2_), out.put(needs_rebuild_);
   out.put<std::uint64_t>(active_count_);
   out.put(summary_.steps), out.put(summary_.particle_updates), out.put(summary_.density_pairs);
-  out.put(summary_.force_pairs), out.put(summary_.tree_rebuilds), out.put(summary_.h_iterations);
+  out.put(summary_.force_pairs), out.put(summary_.tree_rebuilds), out.put(summary_.list_builds);
+  out.put(summary_.h_iterations);
   out.put(wall_seconds);
   out.put<std::uint64_t>(summary_.phases.size());
   for (const auto& [name, seconds] : summary_.phases) out.put_string(name), out.put(seconds);
@@ -53,7 +54,8 @@ void Simulation<S, K>::restore(RestartReader& in) {
   active_count_ = in.get<std::uint64_t>();
   summary_.steps = in.get<std::uint64_t>(), summary_.particle_updates = in.get<std::uint64_t>();
   summary_.density_pairs = in.get<std::uint64_t>(), summary_.force_pairs = in.get<std::uint64_t>();
-  summary_.tree_rebuilds = in.get<std::uint64_t>(), summary_.h_iterations = in.get<std::uint64_t>();
+  summary_.tree_rebuilds = in.get<std::uint64_t>(), summary_.list_builds = in.get<std::uint64_t>();
+  summary_.h_iterations = in.get<std::uint64_t>();
   wall_before_ = in.get<double>();
   for (auto n = in.get<std::uint64_t>(); n > 0; --n) {
     auto name = in.get_string();
