@@ -219,10 +219,10 @@ class Simulation {
   // Verlet lists reach list_scale H at their build: what lies beyond the density gather is the
   // skin that particle motion and growing h use up before the lists must be rebuilt. GIZMO's
   // steps are several times shorter, so a thinner skin lasts as many steps (measured best on
-  // Gresho N = 16: 1.2 for GIZMO, 1.25 for SPH). Results do not depend on it.
+  // Gresho N = 16 and Sod: 1.2 for GIZMO, 1.3 for SPH). Results do not depend on it.
   double list_scale() const {
     if (config_.list_scale > 0) return config_.list_scale;
-    return symmetric_force ? 1.2 : 1.25;
+    return symmetric_force ? 1.2 : 1.3;
   }
 
   // ---- neighbour tree -------------------------------------------------------------------
@@ -337,81 +337,95 @@ class Simulation {
     return (xi - xj) - hit.shift;
   }
 
-  // ---- neighbour lists ---------------------------------------------------------------------
-  double list_displacement() const { return std::sqrt(list_drift2_); }
-
-  // Rebuilds the lists unless every particle's reach (margin H) still fits in its list with the
-  // skin left (NeighbourLists::covers): before the density loop with the gather margin, before
-  // the force loop, after h changed, with margin 1.
-  void ensure_lists(double margin) {
+  // ---- neighbour source: Verlet lists or tree walks --------------------------------------
+  // Picks this loop's source of candidates. The lists serve while every particle's reach
+  // (margin H: the gather margin before the density loop, 1 before the force loop) plus twice
+  // the largest displacement since their build fits in its list (NeighbourLists::covers).
+  // Otherwise they are rebuilt, for all particles, when at least a quarter are active; a step
+  // with fewer active particles walks the tree for them instead (a rebuild would cost more).
+  void choose_neighbour_source(double margin) {
     bool valid = lists_valid_;
     if (valid) {
-      const double D = list_displacement();
 #pragma omp parallel for schedule(static) reduction(&& : valid)
       for (std::size_t i = 0; i < parts_.size(); ++i)
-        valid = valid && lists_.covers(static_cast<std::uint32_t>(i), margin * supports_[i], D);
+        valid = valid && lists_.covers(static_cast<std::uint32_t>(i), margin * supports_[i], list_drift_);
     }
-    if (valid) return;
+    lists_in_use_ = valid;
+    if (valid || 4 * active_count_ < parts_.size()) return;
     const auto start = omp_get_wtime();
     lists_.build(tree_, positions_, supports_, list_scale());
-    x_at_list_ = positions_;
-    list_drift2_ = 0;
-    lists_valid_ = true;
+    list_drift_ = 0;
+    lists_valid_ = lists_in_use_ = true;
     ++summary_.list_builds;
     phase("lists") += omp_get_wtime() - start;
   }
 
-  // All j != i within `radius` of particle i: from its list when that covers the radius (the
-  // h solve may ask for more), else from a walk of the tree. Either way in tree-walk order.
-  void gather(std::uint32_t i, double radius, std::vector<LeafHit>& hits, std::vector<NeighbourEntry>& list) const {
-    if (!lists_.covers(i, radius, list_displacement())) {
-      tree_.walk(positions_[i], positions_[i], radius, WalkKind::gather, hits);
-      return gather_list(i, radius, hits, list);
+  // Walks the tree for the active particles of active leaf l (their supports times `margin`),
+  // unless the lists are in use; returns the leaf.
+  const TreeNode& walk_active_leaf(std::size_t l, WalkKind kind, double margin, std::vector<LeafHit>& hits) const {
+    const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+    hits.clear();
+    if (lists_in_use_) return node;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
+    double H_max = 0;
+    for (auto i = node.begin; i < node.end; ++i) {
+      if (!is_active(parts_[i])) continue;
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], positions_[i][a]), hi[a] = std::max(hi[a], positions_[i][a]);
+      H_max = std::max(H_max, supports_[i]);
     }
-    list.clear();
+    tree_.walk(lo, hi, margin * H_max, kind, hits);
+    return node;
+  }
+
+  // Calls f(j, dx) for every candidate partner j != i: i's list (from_list), else the particles
+  // of the hit leaves within `reach` of i (symmetric: within max(reach, leaf H)). Both orders
+  // are the tree-walk order, so the sums do not depend on the source.
+  template <class F>
+  void for_each_candidate(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits,
+                          bool from_list, F&& f) const {
     const Vec3 xi = positions_[i];
+    if (from_list) {
+      for (const auto j : lists_.of(i)) f(j, box_.nearest(xi - positions_[j]));
+      return;
+    }
+    for (const auto& hit : hits) {
+      const double R = kind == WalkKind::symmetric ? std::max(reach, hit.H_max) : reach;
+      if (hit.distance2(xi) >= R * R) continue;
+      for (auto j = hit.begin; j < hit.end; ++j)
+        if (j != i) f(j, separation(xi, positions_[j], hit));
+    }
+  }
+
+  // All j != i within `radius` of particle i, in tree-walk order. `leaf_hits` is the walk of
+  // i's leaf (nullptr when the h solve asks beyond it): i's list serves if it covers the radius,
+  // else the leaf's walk, else a walk for i alone into `own_hits`.
+  void gather(std::uint32_t i, double radius, const std::vector<LeafHit>* leaf_hits, std::vector<LeafHit>& own_hits,
+              std::vector<NeighbourEntry>& list) const {
+    list.clear();
     const double radius2 = radius * radius;
-    for (const auto j : lists_.of(i)) {
-      const Vec3 dx = box_.nearest(xi - positions_[j]);
+    auto add = [&](std::uint32_t j, const Vec3& dx) {
       const double r2 = norm2(dx);
-      if (r2 >= radius2) continue;
+      if (r2 >= radius2) return;
       auto& e = list.emplace_back();
       e.j = j;
       e.dx = dx;
       e.r2 = r2;
       e.r = std::sqrt(r2);
       e.W = {};
+    };
+    const bool from_list = lists_in_use_ && lists_.covers(i, radius, list_drift_);
+    const auto* hits = leaf_hits ? leaf_hits : &own_hits;
+    if (!from_list && (lists_in_use_ || !leaf_hits)) {
+      tree_.walk(positions_[i], positions_[i], radius, WalkKind::gather, own_hits);
+      hits = &own_hits;
     }
-  }
-
-  // All j != i within `radius` of particle i among the hit leaves.
-  void gather_list(std::uint32_t i, double radius, const std::vector<LeafHit>& hits,
-                   std::vector<NeighbourEntry>& list) const {
-    // Candidates are screened on the compact positions_ copy: the particles themselves are
-    // hundreds of bytes apart, and most candidates are rejected.
-    list.clear();
-    const Vec3 xi = positions_[i];
-    const double radius2 = radius * radius;
-    for (const auto& hit : hits) {
-      if (hit.distance2(xi) >= radius2) continue;
-      for (auto j = hit.begin; j < hit.end; ++j) {
-        if (j == i) continue;
-        const Vec3 dx = separation(xi, positions_[j], hit);
-        const double r2 = norm2(dx);
-        if (r2 >= radius2) continue;
-        auto& e = list.emplace_back();
-        e.j = j;
-        e.dx = dx;
-        e.r2 = r2;
-        e.r = std::sqrt(r2);
-        e.W = {};
-      }
-    }
+    for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, add);
   }
 
   // ---- density and h (PHYSICS.md 1.4, 1.5) -------------------------------------------------
   void density_stage() {
-    ensure_lists(search_margin);
+    choose_neighbour_source(search_margin);
     const auto start = omp_get_wtime();
     std::atomic<std::uint64_t> failed_id{0};
     std::uint64_t pairs = 0, iterations = 0;
@@ -421,21 +435,21 @@ class Simulation {
     }
 #pragma omp parallel reduction(+ : pairs, iterations)
     {
-      std::vector<LeafHit> hits;
+      std::vector<LeafHit> hits, own_hits;
       std::vector<NeighbourEntry> list;
       if constexpr (S::has_gradient_loop) gradient_neighbours_[omp_get_thread_num()].clear();
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        const TreeNode& node = walk_active_leaf(l, WalkKind::gather, search_margin, hits);
         for (auto i = node.begin; i < node.end; ++i) {
           Part& p = parts_[i];
           if (!is_active(p)) continue;
           double gathered = search_margin * K::gamma * p.h;
-          gather(i, gathered, hits, list);
+          gather(i, gathered, &hits, own_hits, list);
           auto ensure_radius = [&](double H) {
             if (H <= gathered) return;
             gathered = search_margin * H;
-            gather(i, gathered, hits, list);
+            gather(i, gathered, nullptr, own_hits, list);
           };
           const auto result = solve_smoothing_length<K>(p.h, list, config_.h_solver, ensure_radius);
           if (!result.converged) failed_id = p.id;
@@ -496,7 +510,7 @@ class Simulation {
   // ---- gradient (ANARCHY, GIZMO) and force ---------------------------------------------------
   void force_stage() {
     refit_tree();  // supports changed in the h solve
-    ensure_lists(1.0);
+    choose_neighbour_source(1.0);
     if constexpr (S::has_gradient_loop) gradient_stage();
     const auto start = omp_get_wtime();
     const double dt_factor = timeline_.time_base();
@@ -510,11 +524,15 @@ class Simulation {
     if constexpr (symmetric_force) {
       pairs = symmetric_force_stage();
     } else {
-#pragma omp parallel for schedule(dynamic, 1) reduction(+ : pairs)
-      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-        for (auto i = node.begin; i < node.end; ++i)
-          if (is_active(parts_[i])) pairs += force_particle(i);
+#pragma omp parallel reduction(+ : pairs)
+      {
+        std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+          const TreeNode& node = walk_active_leaf(l, WalkKind::symmetric, 1.0, hits);
+          for (auto i = node.begin; i < node.end; ++i)
+            if (is_active(parts_[i])) pairs += force_particle(i, hits);
+        }
       }
     }
     summary_.force_pairs += pairs;
@@ -526,12 +544,12 @@ class Simulation {
     }
   }
 
-  std::uint64_t force_particle(std::uint32_t i) {
+  std::uint64_t force_particle(std::uint32_t i, const std::vector<LeafHit>& hits) {
     Part& pi = parts_[i];
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
     const double Hi2 = supports_[i] * supports_[i];
-    const auto pairs = for_each_force_partner(i, [&](std::uint32_t j, const Vec3& dx, double r2) {
+    const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
       const Part& pj = parts_[j];
       S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
     });
@@ -540,26 +558,25 @@ class Simulation {
   }
 
   // Calls visit(j, dx, r2) for every force partner j of particle i (r_ij < max(H_i, H_j)), in
-  // list order; then sets i's neighbour-bin extrema for the limiter. Returns the number of
-  // partners. The lists cover every partner: ensure_lists(1.0) ran after the last h change.
+  // tree-walk order; then sets i's neighbour-bin extrema for the limiter. Returns the number of
+  // partners. `hits` is the symmetric walk of i's leaf unless the lists are in use (they then
+  // cover every partner: choose_neighbour_source(1.0) ran after the last h change).
   template <class Visit>
-  std::uint64_t for_each_force_partner(std::uint32_t i, Visit&& visit) {
+  std::uint64_t for_each_force_partner(std::uint32_t i, const std::vector<LeafHit>& hits, Visit&& visit) {
     TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
     const double Hi = supports_[i];
     const double Hi2 = Hi * Hi;
-    const Vec3 xi = positions_[i];
     std::uint64_t pairs = 0;
-    for (const auto j : lists_.of(i)) {
-      const Vec3 dx = box_.nearest(xi - positions_[j]);
+    for_each_candidate(i, Hi, WalkKind::symmetric, hits, lists_in_use_, [&](std::uint32_t j, const Vec3& dx) {
       const double r2 = norm2(dx);
       const double Hj = supports_[j];
-      if (r2 >= Hi2 && r2 >= Hj * Hj) continue;
+      if (r2 >= Hi2 && r2 >= Hj * Hj) return;
       visit(j, dx, r2);
       const TimeBin bin = parts_[j].time_bin;
       if (bin > 0) min_bin = std::min(min_bin, bin);
       max_bin = std::max(max_bin, bin);
       ++pairs;
-    }
+    });
     Part& pi = parts_[i];
     pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
     pi.max_ngb_bin = max_bin;
@@ -579,8 +596,8 @@ class Simulation {
   static constexpr bool symmetric_force = requires { typename S::PairShare; };
   std::uint64_t symmetric_force_stage();
   template <class Share>
-  std::uint64_t symmetric_force_particle(std::uint32_t i, std::vector<Share>& shares, std::uint32_t& lowest,
-                                         std::uint32_t& highest);
+  std::uint64_t symmetric_force_particle(std::uint32_t i, const std::vector<LeafHit>& hits, std::vector<Share>& shares,
+                                         std::uint32_t& lowest, std::uint32_t& highest);
 
   void gradient_stage() {
     if constexpr (S::has_gradient_loop) {
@@ -779,17 +796,17 @@ class Simulation {
     const auto start = omp_get_wtime();
     const double dt = timeline_.duration(ti - ti_drift_);
     bool moved = false;
-    double list_drift2 = list_drift2_;
-#pragma omp parallel for schedule(static) reduction(|| : moved) reduction(max : list_drift2)
+    double speed2 = 0;
+#pragma omp parallel for schedule(static) reduction(|| : moved) reduction(max : speed2)
     for (std::size_t i = 0; i < parts_.size(); ++i) {
       Part& p = parts_[i];
       p.x += p.v_full * dt;
       S::drift(p, dt);
       box_.wrap(p.x);
       moved = moved || norm2(box_.nearest(p.x - x_at_build_[i])) > rebuild_distance2_;
-      if (lists_valid_) list_drift2 = std::max(list_drift2, norm2(box_.nearest(p.x - x_at_list_[i])));
+      speed2 = std::max(speed2, norm2(p.v_full));
     }
-    list_drift2_ = list_drift2;
+    list_drift_ += std::sqrt(speed2) * dt;
     needs_rebuild_ = needs_rebuild_ || moved;
     ti_drift_ = ti;
     phase("kick_drift") += omp_get_wtime() - start;
@@ -959,9 +976,9 @@ class Simulation {
   std::vector<Vec3> positions_, x_at_build_;
   std::vector<double> supports_;
   NeighbourLists lists_;
-  std::vector<Vec3> x_at_list_;  // positions at the lists' build
-  double list_drift2_ = 0;       // largest squared displacement since then
-  bool lists_valid_ = false;
+  double list_drift_ = 0;      // bound on any particle's displacement since the lists' build
+  bool lists_valid_ = false;   // built for the current tree order
+  bool lists_in_use_ = false;  // this loop's candidates come from the lists
   std::vector<std::int32_t> leaf_of_;
   std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
   struct NeighbourSpan {

@@ -21,13 +21,14 @@ std::uint64_t Simulation<S, K>::symmetric_force_stage() {
   std::uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
   {
+    std::vector<LeafHit> hits;
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t b = 0; b < blocks; ++b) {
       std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
       for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+        const TreeNode& node = walk_active_leaf(l, WalkKind::symmetric, 1.0, hits);
         for (auto i = node.begin; i < node.end; ++i)
-          if (is_active(parts_[i])) pairs += symmetric_force_particle(i, shares_[b], lowest, highest);
+          if (is_active(parts_[i])) pairs += symmetric_force_particle(i, hits, shares_[b], lowest, highest);
       }
       reach[b] = {lowest, highest};
     }
@@ -49,13 +50,14 @@ std::uint64_t Simulation<S, K>::symmetric_force_stage() {
 
 template <Scheme S, kernels::Kernel K>
 template <class Share>
-std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, std::vector<Share>& shares,
-                                                         std::uint32_t& lowest, std::uint32_t& highest) {
+std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, const std::vector<LeafHit>& hits,
+                                                         std::vector<Share>& shares, std::uint32_t& lowest,
+                                                         std::uint32_t& highest) {
   Part& pi = parts_[i];
   S::force_reset(pi);
   const double hi_inv = 1.0 / pi.h;
   const double Hi2 = supports_[i] * supports_[i];
-  return for_each_force_partner(i, [&](std::uint32_t j, const Vec3& dx, double r2) {
+  return for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
     const Part& pj = parts_[j];
     if (!is_active(pj)) {
       S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
