@@ -1,11 +1,13 @@
 // Neighbour finding must give exactly the neighbour sets of a brute-force search
-// (SWIFT tests/test27cells.c), in periodic and open boxes, gather and symmetric.
+// (SWIFT tests/test27cells.c), in periodic and open boxes, gather and symmetric; so must the
+// Verlet lists built from it, and keep doing so while their skin lasts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 #include <set>
 
+#include "neighbours/neighbour_lists.hpp"
 #include "neighbours/tree.hpp"
 
 using namespace arena;
@@ -108,4 +110,61 @@ TEST(NeighbourTree, MortonOrderIsAPermutation) {
   auto order = NeighbourTree::morton_order(c.x, c.box);
   std::sort(order.begin(), order.end());
   for (std::uint32_t k = 0; k < order.size(); ++k) ASSERT_EQ(order[k], k);
+}
+
+namespace {
+
+// The Verlet lists hold exactly the pairs within scale x max(H_i, H_j) at their build, once each.
+void check_lists_against_brute_force(bool periodic, unsigned seed) {
+  const double scale = 1.3;
+  Cloud c = random_cloud(periodic, 3000, seed);
+  NeighbourTree tree;
+  tree.build(c.x, c.H, c.box);
+  NeighbourLists lists;
+  lists.build(tree, c.x, c.H, scale);
+  Cloud scaled = c;
+  for (auto& H : scaled.H) H *= scale;
+  std::size_t total = 0;
+  for (std::uint32_t i = 0; i < c.x.size(); i += 5) {
+    const auto list = lists.of(i);
+    const std::set<std::uint32_t> found(list.begin(), list.end());
+    ASSERT_EQ(found.size(), list.size()) << "particle " << i << " listed a partner twice";
+    ASSERT_EQ(found, brute_force(scaled, i, WalkKind::symmetric)) << "particle " << i;
+    EXPECT_DOUBLE_EQ(lists.radius(i), scale * c.H[i]);
+    total += list.size();
+  }
+  EXPECT_GT(total, 10000u);
+}
+
+}  // namespace
+
+TEST(NeighbourLists, MatchBruteForcePeriodic) { check_lists_against_brute_force(true, 21); }
+TEST(NeighbourLists, MatchBruteForceOpen) { check_lists_against_brute_force(false, 22); }
+
+// After every particle moved by at most D, a list that covers(i, H_i, D) still holds every
+// partner within max(H_i, H_j): the skin rule the engine relies on.
+TEST(NeighbourLists, CoverEveryPartnerWhileTheSkinLasts) {
+  Cloud c = random_cloud(true, 3000, 23);
+  NeighbourTree tree;
+  tree.build(c.x, c.H, c.box);
+  NeighbourLists lists;
+  lists.build(tree, c.x, c.H, 1.3);
+  const double D = 0.004;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (auto& p : c.x) {
+    Vec3 step{u(rng), u(rng), u(rng)};
+    p += (D / std::max(norm(step), 1e-12)) * step;  // a displacement of exactly D
+    c.box.wrap(p);
+  }
+  std::size_t covered = 0;
+  for (std::uint32_t i = 0; i < c.x.size(); i += 3) {
+    if (!lists.covers(i, c.H[i], D)) continue;
+    ++covered;
+    const auto list = lists.of(i);
+    const std::set<std::uint32_t> found(list.begin(), list.end());
+    for (const auto j : brute_force(c, i, WalkKind::symmetric))
+      ASSERT_TRUE(found.count(j)) << "particle " << i << " lost partner " << j;
+  }
+  EXPECT_GT(covered, 500u);  // most supports exceed 2D / 0.3
 }
