@@ -89,10 +89,4 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
   }
 }
 
-std::uint64_t NeighbourLists::entries() const {
-  std::uint64_t n = 0;
-  for (const auto& c : chunks_) n += c.size();
-  return n;
-}
-
 }  // namespace arena

@@ -31,8 +31,6 @@ class NeighbourLists {
   bool covers(std::uint32_t i, double R, double max_displacement) const {
     return R + 2.0 * max_displacement <= radius_[i];
   }
-  std::size_t size() const { return spans_.size(); }
-  std::uint64_t entries() const;
 
  private:
   struct Span {
