@@ -83,6 +83,28 @@ void check_against_brute_force(bool periodic, unsigned seed) {
   EXPECT_GT(total, 10000u);  // the test looked at real neighbourhoods
 }
 
+// The Verlet lists hold exactly the pairs within scale x max(H_i, H_j) at their build, once each.
+void check_lists_against_brute_force(bool periodic, unsigned seed) {
+  const double scale = 1.3;
+  Cloud c = random_cloud(periodic, 3000, seed);
+  NeighbourTree tree;
+  tree.build(c.x, c.H, c.box);
+  NeighbourLists lists;
+  lists.build(tree, c.x, c.H, scale);
+  Cloud scaled = c;
+  for (auto& H : scaled.H) H *= scale;
+  std::size_t total = 0;
+  for (std::uint32_t i = 0; i < c.x.size(); i += 5) {
+    const auto list = lists.of(i);
+    const std::set<std::uint32_t> found(list.begin(), list.end());
+    ASSERT_EQ(found.size(), list.size()) << "particle " << i << " listed a partner twice";
+    ASSERT_EQ(found, brute_force(scaled, i, WalkKind::symmetric)) << "particle " << i;
+    EXPECT_DOUBLE_EQ(lists.radius(i), scale * c.H[i]);
+    total += list.size();
+  }
+  EXPECT_GT(total, 10000u);
+}
+
 }  // namespace
 
 TEST(NeighbourTree, MatchesBruteForcePeriodic) { check_against_brute_force(true, 11); }
@@ -111,32 +133,6 @@ TEST(NeighbourTree, MortonOrderIsAPermutation) {
   std::sort(order.begin(), order.end());
   for (std::uint32_t k = 0; k < order.size(); ++k) ASSERT_EQ(order[k], k);
 }
-
-namespace {
-
-// The Verlet lists hold exactly the pairs within scale x max(H_i, H_j) at their build, once each.
-void check_lists_against_brute_force(bool periodic, unsigned seed) {
-  const double scale = 1.3;
-  Cloud c = random_cloud(periodic, 3000, seed);
-  NeighbourTree tree;
-  tree.build(c.x, c.H, c.box);
-  NeighbourLists lists;
-  lists.build(tree, c.x, c.H, scale);
-  Cloud scaled = c;
-  for (auto& H : scaled.H) H *= scale;
-  std::size_t total = 0;
-  for (std::uint32_t i = 0; i < c.x.size(); i += 5) {
-    const auto list = lists.of(i);
-    const std::set<std::uint32_t> found(list.begin(), list.end());
-    ASSERT_EQ(found.size(), list.size()) << "particle " << i << " listed a partner twice";
-    ASSERT_EQ(found, brute_force(scaled, i, WalkKind::symmetric)) << "particle " << i;
-    EXPECT_DOUBLE_EQ(lists.radius(i), scale * c.H[i]);
-    total += list.size();
-  }
-  EXPECT_GT(total, 10000u);
-}
-
-}  // namespace
 
 TEST(NeighbourLists, MatchBruteForcePeriodic) { check_lists_against_brute_force(true, 21); }
 TEST(NeighbourLists, MatchBruteForceOpen) { check_lists_against_brute_force(false, 22); }
