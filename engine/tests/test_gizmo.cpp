@@ -356,6 +356,95 @@ TEST(GizmoFlux, SharedEvaluationGivesBothSides) {
   EXPECT_EQ(share.dm, 0.0) << "receiving clears the share for the next loop";
 }
 
+// The SIMD chunk evaluation (gizmo_flux_batch.hpp) against flux_pair pair by pair, with partners
+// that take every path: the SPH face (ill-behaved), the h-weighted volumes (volume ratio), a
+// vacuum partner (scalar lane), active partners with shares and inactive ones, two chunks.
+template <class S>
+void check_batch_against_pairs(const Params& params) {
+  auto cloud = flux_ready_cloud(13, params);
+  const std::size_t i = (5 * 10 + 5) * 10 + 5;
+  std::vector<std::size_t> partners;
+  for (std::size_t j = 0; j < cloud.parts.size(); ++j) {
+    const double r = norm(cloud.parts[i].x - cloud.parts[j].x);
+    if (j != i && r < Wendland::gamma * std::max(cloud.parts[i].h, cloud.parts[j].h)) partners.push_back(j);
+  }
+  ASSERT_GT(partners.size(), static_cast<std::size_t>(ForcePairBatch::capacity)) << "two chunks";
+  cloud.parts[partners[3]].w_corr = 0.4;  // SPH face
+  cloud.parts[partners[5]].volume *= 8.0;  // volume ratio beyond the limit
+  auto& vacuum = cloud.parts[partners[7]];
+  vacuum.rho = vacuum.P = vacuum.c = 0;
+  vacuum.gradient = {};
+  const GizmoPart pi0 = cloud.parts[i];
+
+  GizmoPart by_pairs = pi0, by_batch = pi0;
+  std::vector<FluxShare> shares_pairs(cloud.parts.size()), shares_batch(cloud.parts.size());
+  ForcePairBatch batch;
+  const double hi_inv = 1.0 / pi0.h, Hi = Wendland::gamma * pi0.h;
+  auto flush = [&] {
+    batch.geometry<Wendland>(hi_inv, Hi * Hi);
+    S::force_batch(by_batch, cloud.parts.data(), batch, params, shares_batch.data());
+    batch.n = 0;
+  };
+  for (std::size_t k = 0; k < partners.size(); ++k) {
+    const std::size_t j = partners[k];
+    const GizmoPart& pj = cloud.parts[j];
+    const bool both = k % 3 != 0;
+    const Vec3 dx = pi0.x - pj.x;
+    const double r = norm(dx);
+    const auto Wi = r < Hi ? kernels::evaluate<Wendland>(r, hi_inv) : kernels::KernelValue{0, 0, 0};
+    const auto Wj = kernels::evaluate<Wendland>(r, 1.0 / pj.h);
+    const ForcePair pair{dx, r, 1.0 / r, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w};
+    if (both)
+      S::force_pair_both(by_pairs, pj, pair, params, shares_pairs[j]);
+    else
+      S::force_pair(by_pairs, pj, pair, params);
+    batch.add(static_cast<std::uint32_t>(j), both, dx, norm2(dx), pj.h);
+    if (batch.full()) flush();
+  }
+  if (batch.n > 0) flush();
+
+  const auto expect_close = [](double x, double y, double scale, const char* what) {
+    EXPECT_NEAR(x, y, 1e-12 * scale) << what;
+  };
+  ASSERT_NE(by_pairs.dE_dt, 0.0);
+  expect_close(by_batch.v_sig, by_pairs.v_sig, by_pairs.v_sig, "v_sig");
+  expect_close(by_batch.dh_dt, by_pairs.dh_dt, std::abs(by_pairs.dh_dt), "dh_dt");
+  expect_close(by_batch.dm_dt, by_pairs.dm_dt, std::abs(by_pairs.dm_dt) + 1e-300, "dm_dt");
+  expect_close(by_batch.dE_dt, by_pairs.dE_dt, std::abs(by_pairs.dE_dt), "dE_dt");
+  for (int a = 0; a < 3; ++a) {
+    expect_close(by_batch.dp_dt[a], by_pairs.dp_dt[a], norm(by_pairs.dp_dt), "dp_dt");
+    expect_close(by_batch.mass_flux_dx[a], by_pairs.mass_flux_dx[a], norm(by_pairs.mass_flux_dx) + 1e-300,
+                 "mass_flux_dx");
+  }
+  int shared = 0;
+  for (const std::size_t j : partners) {
+    const FluxShare &x = shares_batch[j], &y = shares_pairs[j];
+    shared += y.dE != 0;
+    expect_close(x.v_sig, y.v_sig, std::abs(y.v_sig), "share v_sig");
+    expect_close(x.dh, y.dh, std::abs(y.dh), "share dh");
+    expect_close(x.dm, y.dm, std::abs(y.dm), "share dm");
+    expect_close(x.dE, y.dE, std::abs(y.dE), "share dE");
+    for (int a = 0; a < 3; ++a) expect_close(x.dp[a], y.dp[a], norm(y.dp), "share dp");
+  }
+  EXPECT_GT(shared, 20);
+}
+
+TEST(GizmoFlux, BatchMatchesPairByPairMfm) {
+  Params params;
+  check_batch_against_pairs<GizmoMfm>(params);
+  params.face_limiter = false;
+  check_batch_against_pairs<GizmoMfm>(params);
+}
+
+TEST(GizmoFlux, BatchMatchesPairByPairMfv) {
+  Params params;
+  check_batch_against_pairs<GizmoMfv>(params);
+  params.face_limiter = false;
+  check_batch_against_pairs<GizmoMfv>(params);
+  params.hllc_variant = HllcVariant::swift2019;
+  check_batch_against_pairs<GizmoMfv>(params);
+}
+
 // ---- whole-engine runs -------------------------------------------------------------------------------
 template <class S>
 class GizmoRun : public ::testing::Test {};

@@ -22,6 +22,7 @@
 #include "core/errors.hpp"
 #include "diagnostics/run_summary.hpp"
 #include "gravity/gravity_stage.hpp"
+#include "hydro/gather_columns.hpp"
 #include "hydro/h_solver.hpp"
 #include "hydro/scheme_concept.hpp"
 #include "io/hdf5_io.hpp"
@@ -561,22 +562,35 @@ class Simulation {
   // tree-walk order; then sets i's neighbour-bin extrema for the limiter. Returns the number of
   // partners. `hits` is the symmetric walk of i's leaf unless the lists are in use (they then
   // cover every partner: choose_neighbour_source(1.0) ran after the last h change).
+  struct Partner {
+    std::uint32_t j;
+    Vec3 dx;
+    double r2;
+  };
   template <class Visit>
   std::uint64_t for_each_force_partner(std::uint32_t i, const std::vector<LeafHit>& hits, Visit&& visit) {
     TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
     const double Hi = supports_[i];
     const double Hi2 = Hi * Hi;
-    std::uint64_t pairs = 0;
+    // The partners first, without a branch per candidate (about half the candidates are
+    // partners, so a branch would be mispredicted about every other time); then the visits.
+    thread_local std::vector<Partner> partners;
+    std::size_t count = 0;
     for_each_candidate(i, Hi, WalkKind::symmetric, hits, lists_in_use_, [&](std::uint32_t j, const Vec3& dx) {
+      if (count == partners.size()) partners.resize(2 * count + 64);
       const double r2 = norm2(dx);
       const double Hj = supports_[j];
-      if (r2 >= Hi2 && r2 >= Hj * Hj) return;
-      visit(j, dx, r2);
-      const TimeBin bin = parts_[j].time_bin;
+      partners[count] = {j, dx, r2};
+      count += static_cast<std::size_t>((r2 < Hi2) | (r2 < Hj * Hj));
+    });
+    for (std::size_t k = 0; k < count; ++k) {
+      const Partner& p = partners[k];
+      visit(p.j, p.dx, p.r2);
+      const TimeBin bin = parts_[p.j].time_bin;
       if (bin > 0) min_bin = std::min(min_bin, bin);
       max_bin = std::max(max_bin, bin);
-      ++pairs;
-    });
+    }
+    const std::uint64_t pairs = count;
     Part& pi = parts_[i];
     pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
     pi.max_ngb_bin = max_bin;
@@ -602,7 +616,10 @@ class Simulation {
   void gradient_stage() {
     if constexpr (S::has_gradient_loop) {
       const auto start = omp_get_wtime();
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel
+      {
+        GatherColumns columns;
+#pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
         const TreeNode& node = tree_.nodes()[active_leaves_[l]];
         for (auto i = node.begin; i < node.end; ++i) {
@@ -612,14 +629,14 @@ class Simulation {
           S::gradient_reset(pi);
           const auto span = neighbour_span_[i];
           const auto* neighbours = gradient_neighbours_[span.thread].data() + span.offset;
-          for (std::uint32_t k = 0; k < span.count; ++k) {
-            const Part& pj = parts_[neighbours[k]];
-            const Vec3 dx = box_.nearest(positions_[i] - positions_[neighbours[k]]);
-            const double r = std::sqrt(norm2(dx));
-            S::gradient_pair(pi, pj, DensityPair{dx, r, kernels::evaluate<K>(r, h_inv)});
+          for (std::uint32_t start = 0; start < span.count; start += GatherColumns::capacity) {
+            const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, span.count - start));
+            columns.fill<K>(box_, positions_.data(), positions_[i], neighbours + start, m, h_inv);
+            for (int k = 0; k < m; ++k) S::gradient_pair(pi, parts_[neighbours[start + k]], columns.pair(k));
           }
           S::gradient_finish(pi);
         }
+      }
       }
       phase("gradient") += omp_get_wtime() - start;
     }

@@ -15,6 +15,7 @@
 
 #include "hydro/gizmo/gizmo_common.hpp"
 #include "hydro/gizmo/gizmo_flux.hpp"
+#include "hydro/gizmo/gizmo_flux_batch.hpp"
 #include "io/output_field.hpp"
 
 namespace arena::gizmo {
@@ -88,6 +89,11 @@ struct GizmoScheme {
   static void force_pair_both(Part& pi, const Part& pj, const ForcePair& pair, const Params& params,
                               PairShare& share_j) {
     flux_pair<Policy>(pi, pj, pair, params, &share_j);
+  }
+  // The same for a chunk of partners at once (SIMD lanes); `shares` is indexed by particle.
+  static void force_batch(Part& pi, const Part* parts, const ForcePairBatch& batch, const Params& params,
+                          PairShare* shares) {
+    flux_batch<Policy>(pi, parts, batch, params, shares);
   }
   static void receive_pair(Part& p, PairShare& share) { receive_flux<Policy>(p, share); }
   static void end_force(Part& p) {

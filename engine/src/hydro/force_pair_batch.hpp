@@ -1,0 +1,56 @@
+#pragma once
+// A particle's force partners in chunks, laid out as columns so that a scheme with a costly pair
+// force (GIZMO's Riemann flux) can evaluate a chunk's pairs side by side in SIMD lanes. The engine
+// fills the partners in tree-walk order and computes the kernel geometry of the whole chunk in one
+// vectorised loop (Simulation::symmetric_force_particle).
+#include <cmath>
+#include <cstdint>
+
+#include "hydro/pair_geometry.hpp"
+#include "kernels/kernels.hpp"
+
+namespace arena {
+
+struct ForcePairBatch {
+  static constexpr int capacity = 32;
+  int n = 0;
+  std::uint32_t j[capacity];
+  bool both[capacity];  // j is active: the pair is evaluated once, and j's share is kept
+  alignas(64) double dx[capacity], dy[capacity], dz[capacity];
+  alignas(64) double r2[capacity], hj_inv[capacity];
+  // From geometry():
+  alignas(64) double r[capacity], r_inv[capacity];
+  alignas(64) double Wi[capacity], Wj[capacity], dWi[capacity], dWj[capacity];
+
+  void add(std::uint32_t partner, bool partner_active, const Vec3& d, double d2, double h_partner) {
+    j[n] = partner;
+    both[n] = partner_active;
+    dx[n] = d.x, dy[n] = d.y, dz[n] = d.z;
+    r2[n] = d2;
+    hj_inv[n] = 1.0 / h_partner;
+    ++n;
+  }
+  bool full() const { return n == capacity; }
+
+  // The same values as Simulation::force_pair_geometry, lane by lane.
+  template <kernels::Kernel K>
+  void geometry(double hi_inv, double Hi2) {
+#pragma omp simd
+    for (int k = 0; k < n; ++k) {
+      const double rk = std::sqrt(r2[k]);
+      r[k] = rk;
+      r_inv[k] = rk > 0 ? 1.0 / rk : 0.0;
+      const auto wi = kernels::evaluate<K>(rk, hi_inv);
+      const bool inside = r2[k] < Hi2;
+      Wi[k] = inside ? wi.w : 0.0;
+      dWi[k] = inside ? wi.dw_dr : 0.0;
+      const auto wj = kernels::evaluate<K>(rk, hj_inv[k]);
+      Wj[k] = wj.w;
+      dWj[k] = wj.dw_dr;
+    }
+  }
+
+  ForcePair pair(int k) const { return ForcePair{Vec3{dx[k], dy[k], dz[k]}, r[k], r_inv[k], dWi[k], dWj[k], Wi[k], Wj[k]}; }
+};
+
+}  // namespace arena
