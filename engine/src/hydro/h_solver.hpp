@@ -2,6 +2,7 @@
 // The smoothing-length solve of PHYSICS.md 1.4 (SWIFT runner_do_ghost), shared by every scheme:
 // Newton-Raphson on f(h) = h^3 n(h) - eta^3 with a bracket, the [h/2, 2h] clamp, bisection in
 // volume when Newton only swaps the bracket ends, the no-neighbour doubling and the h_max cap.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -18,6 +19,29 @@ struct NeighbourEntry {
   double r2;
   double r;
   kernels::KernelValue W;  // at the h of the latest number-density evaluation (0 beyond H)
+};
+
+// A particle's gathered neighbours. The storage keeps its largest size, so that a gather writes
+// each candidate's slot first and then keeps it or not, without a branch per candidate (about
+// one candidate in five or six falls outside the radius, at random).
+class NeighbourList {
+ public:
+  void clear() { size_ = 0; }
+  // The first free slot, with room for `extra` entries from it.
+  NeighbourEntry* room(std::size_t extra) {
+    if (size_ + extra > storage_.size()) storage_.resize(std::max(2 * storage_.size(), size_ + extra));
+    return storage_.data() + size_;
+  }
+  void keep(std::size_t count) { size_ += count; }
+  std::size_t size() const { return size_; }
+  NeighbourEntry* begin() { return storage_.data(); }
+  NeighbourEntry* end() { return storage_.data() + size_; }
+  const NeighbourEntry* begin() const { return storage_.data(); }
+  const NeighbourEntry* end() const { return storage_.data() + size_; }
+
+ private:
+  std::vector<NeighbourEntry> storage_;
+  std::size_t size_ = 0;
 };
 
 struct HSolverParams {
@@ -40,7 +64,7 @@ struct HSolveResult {
 // `neighbour_sum` receives the sum over j != i alone (the no-neighbour test). The kernel values
 // stay in the entries, so the scheme's density sums at the converged h need not recompute them.
 template <kernels::Kernel K>
-inline void number_density(std::vector<NeighbourEntry>& list, double h, double& n, double& dn_dh,
+inline void number_density(NeighbourList& list, double h, double& n, double& dn_dh,
                            double& neighbour_sum) {
   const double h_inv = 1.0 / h;
   double sum = 0, dsum = 0;
@@ -59,7 +83,7 @@ inline void number_density(std::vector<NeighbourEntry>& list, double h, double& 
 // re-collects with a margin when the support outgrows what it gathered). `correction` scales n
 // and dn/dh (GIZMO's w_corr; 1 for SPH).
 template <kernels::Kernel K, class EnsureRadius>
-HSolveResult solve_smoothing_length(double h, std::vector<NeighbourEntry>& list, const HSolverParams& params,
+HSolveResult solve_smoothing_length(double h, NeighbourList& list, const HSolverParams& params,
                                     EnsureRadius&& ensure_radius, double correction = 1.0) {
   const double target = params.eta * params.eta * params.eta;
   double left = 0, right = params.h_max;

@@ -402,18 +402,18 @@ class Simulation {
   // i's leaf (nullptr when the h solve asks beyond it): i's list serves if it covers the radius,
   // else the leaf's walk, else a walk for i alone into `own_hits`.
   void gather(std::uint32_t i, double radius, const std::vector<LeafHit>* leaf_hits, std::vector<LeafHit>& own_hits,
-              std::vector<NeighbourEntry>& list) const {
+              NeighbourList& list) const {
     list.clear();
     const double radius2 = radius * radius;
     auto add = [&](std::uint32_t j, const Vec3& dx) {
+      NeighbourEntry& e = *list.room(1);
       const double r2 = norm2(dx);
-      if (r2 >= radius2) return;
-      auto& e = list.emplace_back();
       e.j = j;
       e.dx = dx;
       e.r2 = r2;
       e.r = std::sqrt(r2);
       e.W = {};
+      list.keep(r2 < radius2 ? 1 : 0);
     };
     const bool from_list = lists_in_use_ && lists_.covers(i, radius, list_drift_);
     const auto* hits = leaf_hits ? leaf_hits : &own_hits;
@@ -437,7 +437,7 @@ class Simulation {
 #pragma omp parallel reduction(+ : pairs, iterations)
     {
       std::vector<LeafHit> hits, own_hits;
-      std::vector<NeighbourEntry> list;
+      NeighbourList list;
       if constexpr (S::has_gradient_loop) gradient_neighbours_[omp_get_thread_num()].clear();
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
@@ -482,27 +482,36 @@ class Simulation {
 
   // The gradient loop runs on the same neighbours (nothing moves and h is fixed in between), so
   // the density loop keeps their indices instead of walking the tree again.
-  void keep_neighbours(std::uint32_t i, const std::vector<NeighbourEntry>& list) {
+  void keep_neighbours(std::uint32_t i, const NeighbourList& list) {
     const int thread = omp_get_thread_num();
     auto& buffer = gradient_neighbours_[thread];
     const auto offset = static_cast<std::uint32_t>(buffer.size());
-    for (const auto& e : list)
-      if (e.W.w > 0.0) buffer.push_back(e.j);
-    neighbour_span_[i] = {static_cast<std::uint32_t>(thread), offset,
-                          static_cast<std::uint32_t>(buffer.size()) - offset};
+    buffer.resize(offset + list.size());
+    std::uint32_t count = 0;
+    for (const auto& e : list) {  // without a branch: W > 0 is a coin toss near the support
+      buffer[offset + count] = e.j;
+      count += e.W.w > 0.0 ? 1 : 0;
+    }
+    buffer.resize(offset + count);
+    neighbour_span_[i] = {static_cast<std::uint32_t>(thread), offset, count};
   }
 
   // The scheme's density sums at the solved h, from the kernel values the solve left in `list`.
-  std::uint64_t accumulate_density(Part& p, const std::vector<NeighbourEntry>& list, const DensityContext& ctx) {
+  std::uint64_t accumulate_density(Part& p, const NeighbourList& list, const DensityContext& ctx) {
     const double h_inv = 1.0 / p.h;
     S::density_reset(p);
     const double w0 = kernels::self_value<K>(h_inv);
     S::density_self(p, w0, -3.0 * w0 * h_inv);
-    std::uint64_t pairs = 0;
+    thread_local std::vector<const NeighbourEntry*> inside;  // the entries within H, found without a branch
+    inside.resize(list.size());
+    std::size_t pairs = 0;
     for (const auto& e : list) {
-      if (e.W.w == 0.0) continue;
+      inside[pairs] = &e;
+      pairs += e.W.w == 0.0 ? 0 : 1;
+    }
+    for (std::size_t k = 0; k < pairs; ++k) {
+      const NeighbourEntry& e = *inside[k];
       S::density_pair(p, parts_[e.j], DensityPair{e.dx, e.r, e.W});
-      ++pairs;
     }
     S::density_finish(p, ctx);
     return pairs;
