@@ -22,3 +22,11 @@ rule all:
     input:
         all_targets(),
     default_target: True
+
+
+onsuccess:
+    # The runs are planned from the engine stamp read at parse time (pipelines/common.smk); if the
+    # build rule changed the engine during this invocation, they have not been rerun yet.
+    if ENGINE_TEXT is not None and engine_stamp_text() != ENGINE_TEXT:
+        print("The engine was rebuilt during this invocation: run the same command again to rerun "
+              "what depends on it (results/<study>/engine.version has changed).")

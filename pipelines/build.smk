@@ -1,7 +1,9 @@
 # Stage "build": the engine binary (cmake), and the engine version stamp the other stages depend on.
 #
-# The build rule's inputs are the engine sources, so it reruns only when they are newer than the
-# binary. Nothing downstream depends on the binary's mtime (it is an `ancient` input, for ordering
+# The build rule exists only when the binary is missing or older than an engine source (decided
+# here, by mtime): Snakemake's metadata triggers (a new header in the set of inputs, an edited
+# rule) would otherwise plan a build that changes nothing, and an invocation that builds cannot
+# replan the runs behind it (the Snakefile's onsuccess says so). Nothing downstream depends on the binary's mtime (it is an `ancient` input, for ordering
 # only); they depend on results/<study>/engine.version, which changes only when `arena --version` /
 # `arena list` (or, with engine.stamp: hash, the binary's SHA-256) change. See common.smk.
 
@@ -10,7 +12,15 @@ ENGINE_SOURCES = sorted(
                      *(ROOT / "engine" / "src").rglob("*")]
     if p.is_file() and p.suffix in ("", ".txt", ".cpp", ".hpp", ".h", ".cmake"))
 
-if as_bool(CFG["engine"].get("build", True)):
+def engine_outdated():
+    binary = Path(ARENA)
+    if not binary.exists():
+        return True
+    built = binary.stat().st_mtime
+    return any(Path(source).stat().st_mtime > built for source in ENGINE_SOURCES)
+
+
+if as_bool(CFG["engine"].get("build", True)) and engine_outdated():
 
     rule build:
         input:
@@ -19,12 +29,14 @@ if as_bool(CFG["engine"].get("build", True)):
             ARENA,
         log:
             "logs/build.log",
-        benchmark:
-            "results/benchmarks/build.tsv"
+        # No benchmark file: Snakemake counts it as an output, and its mtime went stale whenever
+        # scripts/build.sh rebuilt the binary.
         threads: workflow.cores
         shell:
+            # touch: a source that no engine target compiles must not leave the binary "older
+            # than its inputs" (the rule would then be planned again at every invocation).
             "(cmake -S {ROOT} -B {ROOT}/build && "
-            " cmake --build {ROOT}/build -j{threads} --target arena) > {log} 2>&1"
+            " cmake --build {ROOT}/build -j{threads} --target arena && touch {output}) > {log} 2>&1"
 
 
 rule engine_version:
