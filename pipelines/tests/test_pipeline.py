@@ -343,3 +343,23 @@ def test_default_study_plans_every_available_scheme(tmp_path):
     cfg = yaml.safe_load(config.read_text())
     expected = expected_job_counts(cfg, schemes)
     assert _total_jobs(proc.stdout + proc.stderr) == sum(expected.values())
+
+
+def test_build_rule_only_when_the_binary_is_older_than_a_source(tmp_path):
+    # A copy of the binary whose mtime the test controls; the dry runs never build anything.
+    binary = tmp_path / "arena"
+    shutil.copy2(ARENA, binary)
+    config = _private_config(tmp_path, "tiny", engine={"build": True, "binary": str(binary), "stamp": "version"})
+
+    def planned_rules():
+        proc = _snakemake(tmp_path, config, "-n", "--quiet", "rules")
+        assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
+        return {rule for rule, _ in _planned_jobs(proc.stdout + proc.stderr)} | set(
+            re.findall(r"^(\w+)\s+\d+\s+\d+\s+\d+\s*$", (proc.stdout + proc.stderr).split("Job stats:")[-1], re.M))
+
+    newest_source = max(p.stat().st_mtime for p in (ROOT / "engine" / "src").rglob("*") if p.is_file())
+    os.utime(binary, (newest_source + 60, newest_source + 60))
+    fresh = planned_rules()
+    assert "build" not in fresh and "run" in fresh, fresh
+    os.utime(binary, (newest_source - 60, newest_source - 60))
+    assert "build" in planned_rules()
