@@ -347,6 +347,8 @@ def test_default_study_plans_every_available_scheme(tmp_path):
 
 def test_build_rule_only_when_the_binary_is_older_than_a_source(tmp_path):
     # A copy of the binary whose mtime the test controls; the dry runs never build anything.
+    # (A fresh private directory has no Snakemake metadata, so this checks the mtime rule, not the
+    # metadata triggers that pipelines/build.smk also keeps away from the build rule.)
     binary = tmp_path / "arena"
     shutil.copy2(ARENA, binary)
     config = _private_config(tmp_path, "tiny", engine={"build": True, "binary": str(binary), "stamp": "version"})
