@@ -352,7 +352,8 @@ TEST(GizmoFlux, SharedEvaluationGivesBothSides) {
   EXPECT_PRED2(close, b_shared.dE_dt, b_one.dE_dt);
   EXPECT_PRED2(close, b_shared.dh_dt, b_one.dh_dt);
   EXPECT_EQ(b_shared.v_sig, b_one.v_sig);
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(b_shared.mass_flux_dx[k], b_one.mass_flux_dx[k], 1e-12 * norm(b_one.mass_flux_dx));
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(b_shared.mass_flux_dx[k], b_one.mass_flux_dx[k], 1e-12 * norm(b_one.mass_flux_dx));
   EXPECT_EQ(share.dm, 0.0) << "receiving clears the share for the next loop";
 }
 
@@ -369,7 +370,7 @@ void check_batch_against_pairs(const Params& params) {
     if (j != i && r < Wendland::gamma * std::max(cloud.parts[i].h, cloud.parts[j].h)) partners.push_back(j);
   }
   ASSERT_GT(partners.size(), static_cast<std::size_t>(ForcePairBatch::capacity)) << "two chunks";
-  cloud.parts[partners[3]].w_corr = 0.4;  // SPH face
+  cloud.parts[partners[3]].w_corr = 0.4;   // SPH face
   cloud.parts[partners[5]].volume *= 8.0;  // volume ratio beyond the limit
   auto& vacuum = cloud.parts[partners[7]];
   vacuum.rho = vacuum.P = vacuum.c = 0;

@@ -50,7 +50,9 @@ struct ForcePairBatch {
     }
   }
 
-  ForcePair pair(int k) const { return ForcePair{Vec3{dx[k], dy[k], dz[k]}, r[k], r_inv[k], dWi[k], dWj[k], Wi[k], Wj[k]}; }
+  ForcePair pair(int k) const {
+    return ForcePair{Vec3{dx[k], dy[k], dz[k]}, r[k], r_inv[k], dWi[k], dWj[k], Wi[k], Wj[k]};
+  }
 };
 
 }  // namespace arena

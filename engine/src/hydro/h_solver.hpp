@@ -64,8 +64,7 @@ struct HSolveResult {
 // `neighbour_sum` receives the sum over j != i alone (the no-neighbour test). The kernel values
 // stay in the entries, so the scheme's density sums at the converged h need not recompute them.
 template <kernels::Kernel K>
-inline void number_density(NeighbourList& list, double h, double& n, double& dn_dh,
-                           double& neighbour_sum) {
+inline void number_density(NeighbourList& list, double h, double& n, double& dn_dh, double& neighbour_sum) {
   const double h_inv = 1.0 / h;
   double sum = 0, dsum = 0;
   for (auto& e : list) {

@@ -629,23 +629,23 @@ class Simulation {
       {
         GatherColumns columns;
 #pragma omp for schedule(dynamic, 1)
-      for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
-        const TreeNode& node = tree_.nodes()[active_leaves_[l]];
-        for (auto i = node.begin; i < node.end; ++i) {
-          Part& pi = parts_[i];
-          if (!is_active(pi)) continue;
-          const double h_inv = 1.0 / pi.h;
-          S::gradient_reset(pi);
-          const auto span = neighbour_span_[i];
-          const auto* neighbours = gradient_neighbours_[span.thread].data() + span.offset;
-          for (std::uint32_t start = 0; start < span.count; start += GatherColumns::capacity) {
-            const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, span.count - start));
-            columns.fill<K>(box_, positions_.data(), positions_[i], neighbours + start, m, h_inv);
-            for (int k = 0; k < m; ++k) S::gradient_pair(pi, parts_[neighbours[start + k]], columns.pair(k));
+        for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
+          const TreeNode& node = tree_.nodes()[active_leaves_[l]];
+          for (auto i = node.begin; i < node.end; ++i) {
+            Part& pi = parts_[i];
+            if (!is_active(pi)) continue;
+            const double h_inv = 1.0 / pi.h;
+            S::gradient_reset(pi);
+            const auto span = neighbour_span_[i];
+            const auto* neighbours = gradient_neighbours_[span.thread].data() + span.offset;
+            for (std::uint32_t start = 0; start < span.count; start += GatherColumns::capacity) {
+              const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, span.count - start));
+              columns.fill<K>(box_, positions_.data(), positions_[i], neighbours + start, m, h_inv);
+              for (int k = 0; k < m; ++k) S::gradient_pair(pi, parts_[neighbours[start + k]], columns.pair(k));
+            }
+            S::gradient_finish(pi);
           }
-          S::gradient_finish(pi);
         }
-      }
       }
       phase("gradient") += omp_get_wtime() - start;
     }

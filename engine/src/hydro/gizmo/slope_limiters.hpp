@@ -20,24 +20,31 @@ inline double limit_cell_gradient(Vec3& gradient, double phi, double phi_min, do
   return alpha;
 }
 
+// std::min and std::max by value: the references they return become masked loads when the flux
+// is evaluated in SIMD lanes (gizmo_flux_batch.hpp).
+inline double min_of(double a, double b) { return b < a ? b : a; }
+inline double max_of(double a, double b) { return a < b ? b : a; }
+
 // SWIFT same_signf: compares sign bits, so +0 counts as positive.
-inline bool same_sign(double a, double b) { return std::signbit(a) == std::signbit(b); }
+inline bool same_sign(double a, double b) { return std::copysign(1.0, a) == std::copysign(1.0, b); }
 
 struct FaceBounds {
   double minus;  // phi^-
   double plus;   // phi^+
 };
 
-// phi^+ and phi^- of the face limiter for the pair values (psi_1 = 1/2).
+// phi^+ and phi^- of the face limiter for the pair values (psi_1 = 1/2). Both arms of each
+// choice are computed and then selected, so that the SIMD lanes need no branch.
 inline FaceBounds face_limiter_bounds(double phi_i, double phi_j) {
   constexpr double psi1 = 0.5;
   const double delta1 = psi1 * std::abs(phi_i - phi_j);
-  const double phi_min = std::min(phi_i, phi_j), phi_max = std::max(phi_i, phi_j);
-  const double plus = same_sign(phi_max + delta1, phi_max) ? phi_max + delta1
-                                                           : phi_max / (1.0 + delta1 / (std::abs(phi_max) + FLT_MIN));
-  const double minus = same_sign(phi_min - delta1, phi_min) ? phi_min - delta1
-                                                            : phi_min / (1.0 + delta1 / (std::abs(phi_min) + FLT_MIN));
-  return {minus, plus};
+  const double phi_min = min_of(phi_i, phi_j), phi_max = max_of(phi_i, phi_j);
+  const double plus_shift = phi_max + delta1;
+  const double plus_scaled = phi_max / (1.0 + delta1 / (std::abs(phi_max) + FLT_MIN));
+  const double minus_shift = phi_min - delta1;
+  const double minus_scaled = phi_min / (1.0 + delta1 / (std::abs(phi_min) + FLT_MIN));
+  return {same_sign(minus_shift, phi_min) ? minus_shift : minus_scaled,
+          same_sign(plus_shift, phi_max) ? plus_shift : plus_scaled};
 }
 
 // The face value at side i: phi_mid0 = phi_i + grad phi_i . (x_f - x_i) is the unlimited
@@ -47,8 +54,9 @@ inline double limit_face_value(double phi_i, double phi_j, double phi_mid0, doub
   const double delta2 = psi2 * std::abs(phi_i - phi_j);
   const double phi_bar = phi_i + distance_ratio * (phi_j - phi_i);
   const FaceBounds bounds = face_limiter_bounds(phi_i, phi_j);
-  if (phi_i < phi_j) return std::max(bounds.minus, std::min(phi_bar + delta2, phi_mid0));
-  return std::min(bounds.plus, std::max(phi_bar - delta2, phi_mid0));
+  const double rising = max_of(bounds.minus, min_of(phi_bar + delta2, phi_mid0));
+  const double falling = min_of(bounds.plus, max_of(phi_bar - delta2, phi_mid0));
+  return phi_i < phi_j ? rising : falling;
 }
 
 }  // namespace arena::gizmo
