@@ -3,9 +3,10 @@
 # The build rule exists only when the binary is missing or older than an engine source (decided
 # here, by mtime): Snakemake's metadata triggers (a new header in the set of inputs, an edited
 # rule) would otherwise plan a build that changes nothing, and an invocation that builds cannot
-# replan the runs behind it (the Snakefile's onsuccess says so). Nothing downstream depends on the binary's mtime (it is an `ancient` input, for ordering
-# only); they depend on results/<study>/engine.version, which changes only when `arena --version` /
-# `arena list` (or, with engine.stamp: hash, the binary's SHA-256) change. See common.smk.
+# replan the runs behind it (the Snakefile's onsuccess says so). Nothing downstream depends on
+# the binary's mtime (it is an `ancient` input, for ordering only); they depend on
+# results/<study>/engine.version, which changes only when `arena --version` / `arena list` (or,
+# with engine.stamp: hash, the binary's SHA-256) change. See common.smk.
 
 ENGINE_SOURCES = sorted(
     str(p) for p in [ROOT / "CMakeLists.txt", ROOT / "engine" / "CMakeLists.txt",

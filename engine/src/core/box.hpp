@@ -1,6 +1,7 @@
 #pragma once
 // The simulation domain: a rectangular box starting at the origin, periodic or open.
 #include <cmath>
+#include <limits>
 
 #include "core/vec3.hpp"
 
@@ -14,11 +15,13 @@ struct Box {
   // positions lie within a fraction of a period of [0, L) (the neighbour tree keeps particles
   // that wrapped since its build unwrapped), so one conditional shift per axis suffices; it is
   // written as selects because neighbour loops call it per pair and the sign is unpredictable.
+  // An open box is a box whose half period is infinite (no shift), which keeps this branch-free
+  // in SIMD lanes too (hydro/gather_columns.hpp).
   [[gnu::always_inline]] Vec3 nearest(Vec3 dx) const {
-    if (!periodic) return dx;
+    constexpr double no_period = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {
-      const double L = size[a], d = dx[a];
-      dx[a] = d > 0.5 * L ? d - L : (d < -0.5 * L ? d + L : d);
+      const double L = size[a], d = dx[a], half = periodic ? 0.5 * L : no_period;
+      dx[a] = d > half ? d - L : (d < -half ? d + L : d);
     }
     return dx;
   }

@@ -32,21 +32,14 @@ struct ForcePairBatch {
   }
   bool full() const { return n == capacity; }
 
-  // The same values as Simulation::force_pair_geometry, lane by lane.
+  // force_pair_geometry (pair_geometry.hpp), lane by lane.
   template <kernels::Kernel K>
   void geometry(double hi_inv, double Hi2) {
 #pragma omp simd
     for (int k = 0; k < n; ++k) {
-      const double rk = std::sqrt(r2[k]);
-      r[k] = rk;
-      r_inv[k] = rk > 0 ? 1.0 / rk : 0.0;
-      const auto wi = kernels::evaluate<K>(rk, hi_inv);
-      const bool inside = r2[k] < Hi2;
-      Wi[k] = inside ? wi.w : 0.0;
-      dWi[k] = inside ? wi.dw_dr : 0.0;
-      const auto wj = kernels::evaluate<K>(rk, hj_inv[k]);
-      Wj[k] = wj.w;
-      dWj[k] = wj.dw_dr;
+      const ForcePair p = force_pair_geometry<K>(Vec3{dx[k], dy[k], dz[k]}, r2[k], hi_inv, Hi2, hj_inv[k]);
+      r[k] = p.r, r_inv[k] = p.r_inv;
+      Wi[k] = p.Wi, dWi[k] = p.dWi_dr, Wj[k] = p.Wj, dWj[k] = p.dWj_dr;
     }
   }
 

@@ -1,5 +1,7 @@
 #pragma once
 // What the engine's loops hand to a scheme's pair functions, and the common per-particle context.
+#include <cmath>
+
 #include "core/vec3.hpp"
 #include "kernels/kernels.hpp"
 
@@ -24,6 +26,18 @@ struct ForcePair {
   double dWj_dr;  // dW(r, h_j)/dr, zero beyond H_j
   double Wi, Wj;  // kernel values (the GIZMO face areas need them)
 };
+
+// The force pair's geometry: kernel values of both sides at the separation (Wi zero beyond
+// H_i = sqrt(Hi2); Wj is zero beyond H_j by the kernel's support).
+template <kernels::Kernel K>
+inline ForcePair force_pair_geometry(const Vec3& dx, double r2, double hi_inv, double Hi2, double hj_inv) {
+  const double r = std::sqrt(r2);
+  const double r_inv = r > 0 ? 1.0 / r : 0.0;
+  const auto wi = kernels::evaluate<K>(r, hi_inv);
+  const bool inside = r2 < Hi2;
+  const auto wj = kernels::evaluate<K>(r, hj_inv);
+  return ForcePair{dx, r, r_inv, inside ? wi.dw_dr : 0.0, wj.dw_dr, inside ? wi.w : 0.0, wj.w};
+}
 
 // What the h solve leaves for a scheme's end of density.
 struct DensityContext {

@@ -1,9 +1,8 @@
 #pragma once
 // The interface a hydro scheme implements; the engine owns every loop (ARCHITECTURE.md, "How a
 // scheme plugs in"). A scheme missing a piece fails to compile here, with the concept's name.
-// Optional pieces, detected by the engine: PairShare with force_pair_both and receive_pair (each
-// pair of active particles evaluated once; sim/simulation_symmetric_force.hpp), and force_batch
-// (a chunk of partners at once, for SIMD lanes; hydro/force_pair_batch.hpp).
+// Optional, detected by the engine: PairShare with receive_pair and force_batch (each pair of
+// active particles evaluated once, a chunk of partners at a time; sim/simulation_symmetric_force.hpp).
 #include <concepts>
 #include <string_view>
 #include <vector>

@@ -561,7 +561,7 @@ class Simulation {
     const double Hi2 = supports_[i] * supports_[i];
     const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
       const Part& pj = parts_[j];
-      S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
+      S::force_pair(pi, pj, force_pair_geometry<K>(dx, r2, hi_inv, Hi2, 1.0 / pj.h), params_);
     });
     S::end_force(pi);
     return pairs;
@@ -604,14 +604,6 @@ class Simulation {
     pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
     pi.max_ngb_bin = max_bin;
     return pairs;
-  }
-
-  static ForcePair force_pair_geometry(const Vec3& dx, double r2, double hi_inv, double Hi2, double hj) {
-    const double r = std::sqrt(r2);
-    const double r_inv = r > 0 ? 1.0 / r : 0.0;
-    const auto Wi = r2 < Hi2 ? kernels::evaluate<K>(r, hi_inv) : kernels::KernelValue{0, 0, 0};
-    const auto Wj = kernels::evaluate<K>(r, 1.0 / hj);
-    return ForcePair{dx, r, r_inv, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w};
   }
 
   // Schemes whose pair force is antisymmetric and costly (GIZMO's Riemann flux) evaluate each

@@ -12,13 +12,6 @@
 
 namespace arena {
 
-// Schemes that evaluate a chunk of partners at once (hydro/force_pair_batch.hpp).
-template <class S>
-concept BatchedForce = requires(typename S::Part& p, const typename S::Part* parts, const ForcePairBatch& batch,
-                                const typename S::Params& params, typename S::PairShare* shares) {
-  S::force_batch(p, parts, batch, params, shares);
-};
-
 template <Scheme S, kernels::Kernel K>
 std::uint64_t Simulation<S, K>::symmetric_force_stage() {
   const std::size_t blocks = std::max<std::size_t>(8, static_cast<std::size_t>(omp_get_max_threads()));
@@ -65,35 +58,23 @@ std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, const 
   S::force_reset(pi);
   const double hi_inv = 1.0 / pi.h;
   const double Hi2 = supports_[i] * supports_[i];
-  if constexpr (BatchedForce<S>) {
-    ForcePairBatch batch;
-    auto flush = [&] {
-      batch.geometry<K>(hi_inv, Hi2);
-      S::force_batch(pi, parts_.data(), batch, params_, shares.data());
-      batch.n = 0;
-    };
-    const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
-      const Part& pj = parts_[j];
-      const bool j_active = is_active(pj);
-      if (j_active && j <= i) return;  // j evaluates the pair and leaves i's share
-      if (j_active) lowest = std::min(lowest, j), highest = std::max(highest, j);
-      batch.add(j, j_active, dx, r2, pj.h);
-      if (batch.full()) flush();
-    });
-    if (batch.n > 0) flush();
-    return pairs;
-  }
-  return for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
+  // The partners go to the scheme in chunks (hydro/force_pair_batch.hpp), for its SIMD lanes.
+  ForcePairBatch batch;
+  auto flush = [&] {
+    batch.geometry<K>(hi_inv, Hi2);
+    S::force_batch(pi, parts_.data(), batch, params_, shares.data());
+    batch.n = 0;
+  };
+  const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
     const Part& pj = parts_[j];
-    if (!is_active(pj)) {
-      S::force_pair(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_);
-    } else if (j > i) {
-      S::force_pair_both(pi, pj, force_pair_geometry(dx, r2, hi_inv, Hi2, pj.h), params_, shares[j]);
-      lowest = std::min(lowest, j);
-      highest = std::max(highest, j);
-    }
-    // j < i, active: j evaluates the pair and leaves i's share.
+    const bool j_active = is_active(pj);
+    if (j_active && j <= i) return;  // j evaluates the pair and leaves i's share
+    if (j_active) lowest = std::min(lowest, j), highest = std::max(highest, j);
+    batch.add(j, j_active, dx, r2, pj.h);
+    if (batch.full()) flush();
   });
+  if (batch.n > 0) flush();
+  return pairs;
 }
 
 }  // namespace arena

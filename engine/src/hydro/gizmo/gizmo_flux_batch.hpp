@@ -225,19 +225,19 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const ForcePairBatch& b, 
     toro ? lanes(no{}, yes{}) : lanes(no{}, no{});
 
   // The sums, in partner order.
+  // (o_dhi and o_dhj are zero where flux_pair skips the h-rate terms.)
   for (int k = 0; k < n; ++k) {
-    const GizmoPart& pj = parts[b.j[k]];
     FluxShare* share = b.both[k] ? &shares[b.j[k]] : nullptr;
     const double result = o_result[k];
     if (result == lane_scalar) {
-      flux_pair<Policy>(pi, pj, b.pair(k), params, share);
+      flux_pair<Policy>(pi, parts[b.j[k]], b.pair(k), params, share);
       continue;
     }
     pi.v_sig = std::max(pi.v_sig, o_vsig[k]);
-    if (pj.rho > 0) pi.dh_dt -= o_dhi[k];
+    pi.dh_dt -= o_dhi[k];
     if (share) {
       share->v_sig = std::max(share->v_sig, o_vsig[k]);
-      if (pi.rho > 0) share->dh += o_dhj[k];
+      share->dh += o_dhj[k];
     }
     if (result == lane_no_face) continue;
     const Vec3 Fp{o_Fp[0][k], o_Fp[1][k], o_Fp[2][k]};
