@@ -88,10 +88,10 @@ void gradient_loop(Cloud& c, Field&& field) {
   }
   for (std::size_t i = 0; i < c.parts.size(); ++i) {
     GizmoPart& p = c.parts[i];
-    GizmoMfm::gradient_reset(p);
-    for_each_gather_pair(c, i,
-                         [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::gradient_pair(p, pj, pair); });
-    GizmoMfm::gradient_finish(p);
+    auto sums = GizmoMfm::gradient_begin(p);
+    for_each_gather_pair(
+        c, i, [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::gradient_pair(sums, p, pj, pair); });
+    GizmoMfm::gradient_finish(p, sums);
   }
 }
 
@@ -399,7 +399,7 @@ void check_batch_against_pairs(const Params& params) {
       S::force_pair_both(by_pairs, pj, pair, params, shares_pairs[j]);
     else
       S::force_pair(by_pairs, pj, pair, params);
-    batch.add(static_cast<std::uint32_t>(j), both, dx, norm2(dx), pj.h);
+    batch.add(static_cast<std::uint32_t>(j), both, dx, norm2(dx), 1.0 / pj.h);
     if (batch.full()) flush();
   }
   if (batch.n > 0) flush();

@@ -125,20 +125,24 @@ struct AnarchyPu : PressureEnergy {
     pu::update_sound_speed(p);
   }
 
-  // Gradient loop (gather, r < H_i): writes only pi's v_sig_grad and laplace_u; reads pj's
-  // c, u, m, rho, v (none written by this loop).
-  static void gradient_reset(Part& p) {
-    p.v_sig_grad = 2.0 * p.c;
-    p.laplace_u = 0;
-  }
-  static void gradient_pair(Part& pi, const Part& pj, const DensityPair& pair) {
+  // Gradient loop (gather, r < H_i): reads pj's c, u, m, rho, v (none written by this loop); the
+  // sums stay local until the end (a store into pi could alias pj's fields).
+  struct GradientSums {
+    double v_sig_grad, laplace_u;
+  };
+  static GradientSums gradient_begin(Part& p) { return {2.0 * p.c, 0.0}; }
+  static void gradient_pair(GradientSums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
     if (!(pair.r > 0)) return;
     const double r_inv = 1.0 / pair.r;
     const double mu = std::min(dot(pi.v - pj.v, pair.dx), 0.0) * r_inv;
-    pi.v_sig_grad = std::max(pi.v_sig_grad, pi.c + pj.c - sph::viscosity_beta * mu);
-    pi.laplace_u += 2.0 * pj.m / pj.rho * (pi.u - pj.u) * pair.Wi.dw_dr * r_inv;
+    s.v_sig_grad = std::max(s.v_sig_grad, pi.c + pj.c - sph::viscosity_beta * mu);
+    s.laplace_u += 2.0 * pj.m / pj.rho * (pi.u - pj.u) * pair.Wi.dw_dr * r_inv;
   }
-  static void gradient_finish(Part& p) { p.v_sig = p.v_sig_grad; }  // the time-step signal velocity
+  static void gradient_finish(Part& p, const GradientSums& s) {
+    p.v_sig_grad = s.v_sig_grad;
+    p.laplace_u = s.laplace_u;
+    p.v_sig = p.v_sig_grad;  // the time-step signal velocity
+  }
 
   static void prepare_force(Part& p, const Params& params, double dt_current) {
     if (p.alpha < 0) {  // first evaluation: the initial switches of the parameter file

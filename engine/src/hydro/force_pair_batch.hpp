@@ -22,12 +22,12 @@ struct ForcePairBatch {
   alignas(64) double r[capacity], r_inv[capacity];
   alignas(64) double Wi[capacity], Wj[capacity], dWi[capacity], dWj[capacity];
 
-  void add(std::uint32_t partner, bool partner_active, const Vec3& d, double d2, double h_partner) {
+  void add(std::uint32_t partner, bool partner_active, const Vec3& d, double d2, double h_inv_partner) {
     j[n] = partner;
     both[n] = partner_active;
     dx[n] = d.x, dy[n] = d.y, dz[n] = d.z;
     r2[n] = d2;
-    hj_inv[n] = 1.0 / h_partner;
+    hj_inv[n] = h_inv_partner;
     ++n;
   }
   bool full() const { return n == capacity; }

@@ -271,10 +271,15 @@ class Simulation {
     phase("tree") += omp_get_wtime() - start;
   }
 
+  // Also refreshes the partners' dense state of the force loop (it runs after this refit, with h
+  // and the bins fixed), so that screening a partner does not touch its particle.
   void refit_tree() {
+    partners_.resize(parts_.size());
     for (std::size_t i = 0; i < parts_.size(); ++i) {
+      const Part& p = parts_[i];
       positions_[i] = tree_position(i);
-      supports_[i] = K::gamma * parts_[i].h;
+      supports_[i] = K::gamma * p.h;
+      partners_[i] = {arena::end_of_step(p), 1.0 / p.h, p.time_bin};
     }
     tree_.refit(positions_, supports_);
   }
@@ -317,17 +322,19 @@ class Simulation {
     return next;
   }
 
+  // The active leaves, and the active particles in leaf order.
   void collect_active() {
     active_leaves_.clear();
-    active_count_ = 0;
+    active_.clear();
     for (const auto leaf : tree_.leaves()) {
       if (!bin_active(leaf_min_bin_[leaf])) continue;
       const auto& node = tree_.nodes()[leaf];
-      std::size_t count = 0;
-      for (auto i = node.begin; i < node.end; ++i) count += is_active(parts_[i]);
-      if (count) active_leaves_.push_back(leaf);
-      active_count_ += count;
+      const std::size_t before = active_.size();
+      for (auto i = node.begin; i < node.end; ++i)
+        if (is_active(parts_[i])) active_.push_back(i);
+      if (active_.size() > before) active_leaves_.push_back(leaf);
     }
+    active_count_ = active_.size();
     summary_.particle_updates += active_count_;
   }
 
@@ -595,7 +602,7 @@ class Simulation {
     for (std::size_t k = 0; k < count; ++k) {
       const Partner& p = partners[k];
       visit(p.j, p.dx, p.r2);
-      const TimeBin bin = parts_[p.j].time_bin;
+      const TimeBin bin = partners_[p.j].bin;
       if (bin > 0) min_bin = std::min(min_bin, bin);
       max_bin = std::max(max_bin, bin);
     }
@@ -627,15 +634,15 @@ class Simulation {
             Part& pi = parts_[i];
             if (!is_active(pi)) continue;
             const double h_inv = 1.0 / pi.h;
-            S::gradient_reset(pi);
+            auto sums = S::gradient_begin(pi);
             const auto span = neighbour_span_[i];
             const auto* neighbours = gradient_neighbours_[span.thread].data() + span.offset;
             for (std::uint32_t start = 0; start < span.count; start += GatherColumns::capacity) {
               const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, span.count - start));
               columns.fill<K>(box_, positions_.data(), positions_[i], neighbours + start, m, h_inv);
-              for (int k = 0; k < m; ++k) S::gradient_pair(pi, parts_[neighbours[start + k]], columns.pair(k));
+              for (int k = 0; k < m; ++k) S::gradient_pair(sums, pi, parts_[neighbours[start + k]], columns.pair(k));
             }
-            S::gradient_finish(pi);
+            S::gradient_finish(pi, sums);
           }
         }
       }
@@ -647,19 +654,15 @@ class Simulation {
   void finish_step() {
     const auto start = omp_get_wtime();
     const double tb = timeline_.time_base();
-    std::vector<std::uint32_t> active;
-    active.reserve(active_count_);
-    for (const auto leaf : active_leaves_) {
-      const auto& node = tree_.nodes()[leaf];
-      for (auto i = node.begin; i < node.end; ++i)
-        if (is_active(parts_[i])) active.push_back(i);
-    }
+    const auto& active = active_;
+    const auto n = static_cast<std::int64_t>(active.size());
     const double health_start = omp_get_wtime();
     check_health(active);
     phase("health") += omp_get_wtime() - health_start;
     // Kick2 closes the step now ending, then the predicted values restart from the kicked ones.
-    for (const auto i : active) {
-      Part& p = parts_[i];
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < n; ++k) {
+      Part& p = parts_[active[k]];
       kick(p, 0.5 * bin_step(p.time_bin) * tb);
       S::reset_predicted(p);
     }
@@ -667,31 +670,35 @@ class Simulation {
       phase("kick_drift") += omp_get_wtime() - start;
       return;
     }
-    std::uint64_t small_id = 0;
-    double small_dt = 0;
+    // The first particle (in active order) whose step is too small is the one reported.
+    std::int64_t first_small = n;
     TimeBin global_bin = max_time_bin;
-    for (const auto i : active) {
-      Part& p = parts_[i];
+#pragma omp parallel for schedule(static) reduction(min : first_small, global_bin)
+    for (std::int64_t k = 0; k < n; ++k) {
+      Part& p = parts_[active[k]];
       const double dt = candidate_timestep(p);
       if (dt < config_.dt_min || bin_for_ticks(static_cast<IntegerTime>(dt / tb)) < 1) {
-        small_id = p.id;
-        small_dt = dt;
-        break;
+        first_small = std::min(first_small, k);
+        continue;
       }
       p.time_bin = new_bin(p, dt);
       p.ti_begin = ti_current_;
       global_bin = std::min(global_bin, p.time_bin);
     }
-    if (small_id)
-      throw NumericalError("time step: particle " + std::to_string(small_id) + " needs dt = " + number(small_dt) +
-                           " below dt_min = " + number(config_.dt_min) + " at t = " + number(time()));
+    if (first_small < n) {
+      const Part& p = parts_[active[first_small]];
+      throw NumericalError("time step: particle " + std::to_string(p.id) + " needs dt = " +
+                           number(candidate_timestep(p)) + " below dt_min = " + number(config_.dt_min) +
+                           " at t = " + number(time()));
+    }
     std::vector<std::uint32_t> woken;
     if (config_.global_timestep)
       for (auto& p : parts_) p.time_bin = global_bin;
     else if (config_.timestep_limiter)
       woken = wake_up_neighbours(active);
     // Kick1 opens the new step of the active particles (woken mid-step ones were kicked already).
-    for (const auto i : active) kick(parts_[i], 0.5 * bin_step(parts_[i].time_bin) * tb);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < n; ++k) kick(parts_[active[k]], 0.5 * bin_step(parts_[active[k]].time_bin) * tb);
     // Bins changed only in the leaves of the active and woken particles.
     if (config_.global_timestep) {
       for (const auto leaf : tree_.leaves()) update_leaf_min_bin(leaf);
@@ -993,6 +1000,12 @@ class Simulation {
   NeighbourTree tree_;
   std::vector<Vec3> positions_, x_at_build_;
   std::vector<double> supports_;
+  struct PartnerState {
+    IntegerTime end;  // end of the current step
+    double h_inv;
+    TimeBin bin;
+  };
+  std::vector<PartnerState> partners_;  // per particle, from refit_tree: valid in the force stage
   NeighbourLists lists_;
   double list_drift_ = 0;      // bound on any particle's displacement since the lists' build
   bool lists_valid_ = false;   // built for the current tree order
@@ -1009,6 +1022,7 @@ class Simulation {
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   std::vector<std::int32_t> active_leaves_;
+  std::vector<std::uint32_t> active_;  // the active particles, leaf by leaf (collect_active)
   std::size_t active_count_ = 0;
   IntegerTime ti_current_ = 0, ti_drift_ = 0;
   std::vector<IntegerTime> output_ticks_;

@@ -9,12 +9,10 @@ namespace arena {
 template <Scheme S, kernels::Kernel K>
 void Simulation<S, K>::remember_active() {
   const auto start = omp_get_wtime();
-  last_good_.clear();
-  for (const auto leaf : active_leaves_) {
-    const auto& node = tree_.nodes()[leaf];
-    for (auto i = node.begin; i < node.end; ++i)
-      if (is_active(parts_[i])) last_good_.emplace_back(i, parts_[i]);
-  }
+  const auto n = static_cast<std::int64_t>(active_.size());
+  last_good_.resize(active_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t k = 0; k < n; ++k) last_good_[k] = {active_[k], parts_[active_[k]]};
   phase("health") += omp_get_wtime() - start;
 }
 
@@ -35,35 +33,43 @@ void Simulation<S, K>::check_health(const std::vector<std::uint32_t>& active) {
                                            "internal energy negative or not finite",
                                            "smoothing length not positive and finite"};
   constexpr int num_checks = std::size(checks);
+  // Each particle's first failing check (num_checks: none), in parallel; then the first check
+  // that any particle fails, with its particles in active order.
+  const auto n = static_cast<std::int64_t>(active.size());
+  std::vector<std::int8_t> failed(active.size());
   std::size_t at_h_max = 0, vacuum = 0;
   int first_failed = num_checks;
-  std::vector<std::uint64_t> ids;
-  std::size_t count = 0;
-  for (const auto i : active) {
-    const Part& p = parts_[i];
+#pragma omp parallel for schedule(static) reduction(+ : at_h_max, vacuum) reduction(min : first_failed)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const Part& p = parts_[active[k]];
     const double u = S::internal_energy(p);
-    int failed = num_checks;
+    int f = num_checks;
     if (!std::isfinite(p.x.x + p.x.y + p.x.z + p.v_full.x + p.v_full.y + p.v_full.z))
-      failed = 0;
+      f = 0;
     else if (is_vacuum(p))
       ++vacuum;
     else if (!std::isfinite(p.a_hydro.x + p.a_hydro.y + p.a_hydro.z + p.a_grav.x + p.a_grav.y + p.a_grav.z))
-      failed = 1;
+      f = 1;
     else if (!(p.m > 0))
-      failed = 2;
+      f = 2;
     else if (!(p.rho > 0) || !std::isfinite(p.rho))
-      failed = 3;
+      f = 3;
     else if (!(u >= 0) || !std::isfinite(u))
-      failed = 4;
+      f = 4;
     else if (!(p.h > 0) || !std::isfinite(p.h))
-      failed = 5;
-    if (failed < first_failed) first_failed = failed, ids.clear(), count = 0;
-    if (failed < num_checks && failed == first_failed) {
-      ++count;
-      if (ids.size() < 8) ids.push_back(p.id);
-    }
+      f = 5;
+    failed[k] = static_cast<std::int8_t>(f);
+    first_failed = std::min(first_failed, f);
     if (p.h >= config_.h_solver.h_max) ++at_h_max;
   }
+  std::vector<std::uint64_t> ids;
+  std::size_t count = 0;
+  if (first_failed < num_checks)
+    for (std::int64_t k = 0; k < n; ++k)
+      if (failed[k] == first_failed) {
+        ++count;
+        if (ids.size() < 8) ids.push_back(parts_[active[k]].id);
+      }
   if (first_failed < num_checks) {
     std::string list;
     for (const auto id : ids) list += (list.empty() ? "" : ", ") + std::to_string(id);

@@ -66,11 +66,11 @@ std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, const 
     batch.n = 0;
   };
   const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
-    const Part& pj = parts_[j];
-    const bool j_active = is_active(pj);
+    const auto& pj = partners_[j];
+    const bool j_active = pj.end == ti_current_;
     if (j_active && j <= i) return;  // j evaluates the pair and leaves i's share
     if (j_active) lowest = std::min(lowest, j), highest = std::max(highest, j);
-    batch.add(j, j_active, dx, r2, pj.h);
+    batch.add(j, j_active, dx, r2, pj.h_inv);
     if (batch.full()) flush();
   });
   if (batch.n > 0) flush();

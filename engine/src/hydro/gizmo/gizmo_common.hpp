@@ -210,31 +210,42 @@ inline bool reduce_w_corr(GizmoPart& p) {
 }
 
 // ---- gradient loop (gather) ------------------------------------------------------------------
-inline void gradient_reset(GizmoPart& p) {
-  p.gradient = {};
-  p.phi_min.fill(std::numeric_limits<double>::infinity());
-  p.phi_max.fill(-std::numeric_limits<double>::infinity());
-  p.r_max = 0;
+// The sums live in a local object, not in the particle: a store into pi could alias pj's fields,
+// so sums kept in pi would go through memory at every neighbour.
+struct GradientSums {
+  std::array<Vec3, n_primitives> gradient{};
+  std::array<double, n_primitives> phi_min, phi_max;
+  double r_max = 0;
+};
+
+inline GradientSums gradient_begin(GizmoPart& p) {
   p.v_sig = 0;  // v_max is reset in prepare-gradient
+  GradientSums s;
+  s.phi_min.fill(std::numeric_limits<double>::infinity());
+  s.phi_max.fill(-std::numeric_limits<double>::infinity());
+  return s;
 }
 
 // Well-behaved: sum (phi_j - phi_i)(x_j - x_i) W_i (B applied at the end); otherwise the SPH
 // fallback sum (phi_j - phi_i) grad_i W_i (V applied at the end).
-inline void gradient_pair(GizmoPart& pi, const GizmoPart& pj, const DensityPair& pair) {
+inline void gradient_pair(GradientSums& s, const GizmoPart& pi, const GizmoPart& pj, const DensityPair& pair) {
   const bool matrix = well_behaved(pi);
   const Vec3 weight = matrix ? (-pair.Wi.w) * pair.dx : (pair.r > 0 ? pair.Wi.dw_dr / pair.r : 0.0) * pair.dx;
   for (int k = 0; k < n_primitives; ++k) {
     const double phi_j = primitive(pj, k);
-    pi.gradient[k] += (phi_j - primitive(pi, k)) * weight;
-    pi.phi_min[k] = std::min(pi.phi_min[k], phi_j);
-    pi.phi_max[k] = std::max(pi.phi_max[k], phi_j);
+    s.gradient[k] += (phi_j - primitive(pi, k)) * weight;
+    s.phi_min[k] = std::min(s.phi_min[k], phi_j);
+    s.phi_max[k] = std::max(s.phi_max[k], phi_j);
   }
-  pi.r_max = std::max(pi.r_max, pair.r);
+  s.r_max = std::max(s.r_max, pair.r);
 }
 
-inline void gradient_finish(GizmoPart& p) {
+inline void gradient_finish(GizmoPart& p, const GradientSums& s) {
   const bool matrix = well_behaved(p);
-  for (auto& g : p.gradient) g = matrix ? p.B * g : p.volume * g;
+  for (int k = 0; k < n_primitives; ++k) p.gradient[k] = matrix ? p.B * s.gradient[k] : p.volume * s.gradient[k];
+  p.phi_min = s.phi_min;
+  p.phi_max = s.phi_max;
+  p.r_max = s.r_max;
 }
 
 }  // namespace arena::gizmo

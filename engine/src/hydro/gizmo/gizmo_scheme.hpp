@@ -56,9 +56,12 @@ struct GizmoScheme {
   static bool reduce_w_corr(Part& p) { return gizmo::reduce_w_corr(p); }
 
   // ---- gradient loop -------------------------------------------------------------------------
-  static void gradient_reset(Part& p) { gizmo::gradient_reset(p); }
-  static void gradient_pair(Part& pi, const Part& pj, const DensityPair& pair) { gizmo::gradient_pair(pi, pj, pair); }
-  static void gradient_finish(Part& p) { gizmo::gradient_finish(p); }
+  using GradientSums = gizmo::GradientSums;
+  static GradientSums gradient_begin(Part& p) { return gizmo::gradient_begin(p); }
+  static void gradient_pair(GradientSums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+    gizmo::gradient_pair(s, pi, pj, pair);
+  }
+  static void gradient_finish(Part& p, const GradientSums& s) { gizmo::gradient_finish(p, s); }
 
   // ---- force (flux) loop ---------------------------------------------------------------------
   // The cell limiter runs here (it needs only i's own data and the parameters); then the rates
