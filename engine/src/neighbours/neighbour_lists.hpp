@@ -26,11 +26,10 @@ class NeighbourLists {
   }
   // The list radius of particle i at the build: scale * H_i.
   double radius(std::uint32_t i) const { return radius_[i]; }
-  // Every j within R of i (now) is in i's list if R + 2 D <= radius(i), D being the largest
-  // displacement of any particle since the build (r_build <= r_now + d_i + d_j).
-  bool covers(std::uint32_t i, double R, double max_displacement) const {
-    return R + 2.0 * max_displacement <= radius_[i];
-  }
+  // Every j within R of i (now) is in i's list if R <= reach(i, D) = radius(i) - 2 D, D being
+  // the largest displacement of any particle since the build (r_build <= r_now + d_i + d_j).
+  double reach(std::uint32_t i, double max_displacement) const { return radius_[i] - 2.0 * max_displacement; }
+  bool covers(std::uint32_t i, double R, double max_displacement) const { return R <= reach(i, max_displacement); }
 
  private:
   struct Span {

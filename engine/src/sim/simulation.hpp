@@ -346,9 +346,9 @@ class Simulation {
   }
 
   // ---- neighbour source: Verlet lists or tree walks --------------------------------------
-  // Picks this loop's source of candidates. The lists serve while every particle's reach
-  // (margin H: the gather margin before the density loop, 1 before the force loop) plus twice
-  // the largest displacement since their build fits in its list (NeighbourLists::covers).
+  // Picks this loop's source of candidates. The lists serve while every particle's margin x H
+  // plus twice the largest displacement since their build fits in its list
+  // (NeighbourLists::covers); the density loop gathers within what the list reaches, beyond H.
   // Otherwise they are rebuilt, for all particles, when at least a quarter are active; a step
   // with fewer active particles walks the tree for them instead (a rebuild would cost more).
   void choose_neighbour_source(double margin) {
@@ -433,7 +433,7 @@ class Simulation {
 
   // ---- density and h (PHYSICS.md 1.4, 1.5) -------------------------------------------------
   void density_stage() {
-    choose_neighbour_source(search_margin);
+    choose_neighbour_source(1.0);
     const auto start = omp_get_wtime();
     std::atomic<std::uint64_t> failed_id{0};
     std::uint64_t pairs = 0, iterations = 0;
@@ -452,7 +452,10 @@ class Simulation {
         for (auto i = node.begin; i < node.end; ++i) {
           Part& p = parts_[i];
           if (!is_active(p)) continue;
-          double gathered = search_margin * K::gamma * p.h;
+          // Within the list's reach (at least H, as the lists are in use), so that the lists serve
+          // while H changes less than the reach allows.
+          double gathered = search_margin * supports_[i];
+          if (lists_in_use_) gathered = std::min(gathered, lists_.reach(i, list_drift_));
           gather(i, gathered, &hits, own_hits, list);
           auto ensure_radius = [&](double H) {
             if (H <= gathered) return;
