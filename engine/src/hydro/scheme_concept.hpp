@@ -3,6 +3,8 @@
 // scheme plugs in"). A scheme missing a piece fails to compile here, with the concept's name.
 // Optional, detected by the engine: PairShare with receive_pair and force_batch (each pair of
 // active particles evaluated once, a chunk of partners at a time; sim/simulation_symmetric_force.hpp).
+// A scheme with has_gradient_loop provides GradientSums with gradient_begin, gradient_pair and
+// gradient_finish: the loop sums into that local object, not into the particle (see gizmo_common.hpp).
 #include <concepts>
 #include <string_view>
 #include <vector>
