@@ -271,15 +271,15 @@ class Simulation {
     phase("tree") += omp_get_wtime() - start;
   }
 
-  // Also refreshes the partners' dense state of the force loop (it runs after this refit, with h
-  // and the bins fixed), so that screening a partner does not touch its particle.
-  void refit_tree() {
-    partners_.resize(parts_.size());
+  // Before the force loop (h and the bins stay fixed until it ends) the same pass also fills the
+  // partners' dense state, so that screening a partner does not touch its particle.
+  void refit_tree(bool before_force_loop = false) {
+    if (before_force_loop) partners_.resize(parts_.size());
     for (std::size_t i = 0; i < parts_.size(); ++i) {
       const Part& p = parts_[i];
       positions_[i] = tree_position(i);
       supports_[i] = K::gamma * p.h;
-      partners_[i] = {arena::end_of_step(p), 1.0 / p.h, p.time_bin};
+      if (before_force_loop) partners_[i] = {arena::end_of_step(p), 1.0 / p.h, p.time_bin};
     }
     tree_.refit(positions_, supports_);
   }
@@ -529,7 +529,7 @@ class Simulation {
 
   // ---- gradient (ANARCHY, GIZMO) and force ---------------------------------------------------
   void force_stage() {
-    refit_tree();  // supports changed in the h solve
+    refit_tree(true);  // supports changed in the h solve
     choose_neighbour_source(1.0);
     if constexpr (S::has_gradient_loop) gradient_stage();
     const auto start = omp_get_wtime();
