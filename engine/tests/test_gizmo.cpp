@@ -90,7 +90,9 @@ void gradient_loop(Cloud& c, Field&& field) {
     GizmoPart& p = c.parts[i];
     auto sums = GizmoMfm::gradient_begin(p);
     for_each_gather_pair(
-        c, i, [&](const GizmoPart& pj, const DensityPair& pair) { GizmoMfm::gradient_pair(sums, p, pj, pair); });
+        c, i, [&](const GizmoPart& pj, const DensityPair& pair) {
+          GizmoMfm::gradient_pair(sums, p, GizmoMfm::gradient_source(pj), pair);
+        });
     GizmoMfm::gradient_finish(p, sums);
   }
 }
@@ -379,11 +381,13 @@ void check_batch_against_pairs(const Params& params) {
 
   GizmoPart by_pairs = pi0, by_batch = pi0;
   std::vector<FluxShare> shares_pairs(cloud.parts.size()), shares_batch(cloud.parts.size());
+  std::vector<typename S::ForceSource> sources;
+  for (const auto& p : cloud.parts) sources.push_back(S::force_source(p));
   ForcePairBatch batch;
   const double hi_inv = 1.0 / pi0.h, Hi = Wendland::gamma * pi0.h;
   auto flush = [&] {
     batch.geometry<Wendland>(hi_inv, Hi * Hi);
-    S::force_batch(by_batch, cloud.parts.data(), batch, params, shares_batch.data());
+    S::force_batch(by_batch, cloud.parts.data(), sources.data(), batch, params, shares_batch.data());
     batch.n = 0;
   };
   for (std::size_t k = 0; k < partners.size(); ++k) {

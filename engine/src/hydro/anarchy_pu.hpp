@@ -130,13 +130,19 @@ struct AnarchyPu : PressureEnergy {
   struct GradientSums {
     double v_sig_grad, laplace_u;
   };
+  // What the gradient loop reads of a neighbour, packed into one cache line.
+  struct GradientSource {
+    Vec3 v;
+    double c, m_over_rho, u;
+  };
+  static GradientSource gradient_source(const Part& p) { return {p.v, p.c, p.m / p.rho, p.u}; }
   static GradientSums gradient_begin(Part& p) { return {2.0 * p.c, 0.0}; }
-  static void gradient_pair(GradientSums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+  static void gradient_pair(GradientSums& s, const Part& pi, const GradientSource& pj, const DensityPair& pair) {
     if (!(pair.r > 0)) return;
     const double r_inv = 1.0 / pair.r;
     const double mu = std::min(dot(pi.v - pj.v, pair.dx), 0.0) * r_inv;
     s.v_sig_grad = std::max(s.v_sig_grad, pi.c + pj.c - sph::viscosity_beta * mu);
-    s.laplace_u += 2.0 * pj.m / pj.rho * (pi.u - pj.u) * pair.Wi.dw_dr * r_inv;
+    s.laplace_u += 2.0 * pj.m_over_rho * (pi.u - pj.u) * pair.Wi.dw_dr * r_inv;  // = 2 m_j / rho_j, exactly
   }
   static void gradient_finish(Part& p, const GradientSums& s) {
     p.v_sig_grad = s.v_sig_grad;

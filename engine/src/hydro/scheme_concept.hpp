@@ -1,10 +1,13 @@
 #pragma once
 // The interface a hydro scheme implements; the engine owns every loop (ARCHITECTURE.md, "How a
 // scheme plugs in"). A scheme missing a piece fails to compile here, with the concept's name.
-// Optional, detected by the engine: PairShare with receive_pair and force_batch (each pair of
-// active particles evaluated once, a chunk of partners at a time; sim/simulation_symmetric_force.hpp).
+// Optional, detected by the engine: PairShare with receive_pair, ForceSource with force_source,
+// and force_batch (each pair of active particles evaluated once, a chunk of partners at a time;
+// sim/simulation_symmetric_force.hpp).
 // A scheme with has_gradient_loop provides GradientSums with gradient_begin, gradient_pair and
 // gradient_finish: the loop sums into that local object, not into the particle (see gizmo_common.hpp).
+// gradient_pair reads a neighbour through its GradientSource (from gradient_source), which the
+// engine packs for every particle as the loop starts.
 #include <concepts>
 #include <string_view>
 #include <vector>
@@ -43,5 +46,31 @@ concept Scheme = requires(typename S::Part& p, const typename S::Part& q, const 
   { S::pressure(q) } -> std::convertible_to<double>;
   { S::output_fields() } -> std::same_as<std::vector<OutputField<typename S::Part>>>;
 };
+
+// The scheme's GradientSource and ForceSource (what a neighbour's data is packed into for the
+// gradient loop and the symmetric force loop), or an empty type for a scheme without that loop.
+struct NoSource {};
+template <class S>
+struct GradientSourceTrait {
+  using type = NoSource;
+};
+template <class S>
+  requires requires { typename S::GradientSource; }
+struct GradientSourceTrait<S> {
+  using type = typename S::GradientSource;
+};
+template <class S>
+struct ForceSourceTrait {
+  using type = NoSource;
+};
+template <class S>
+  requires requires { typename S::ForceSource; }
+struct ForceSourceTrait<S> {
+  using type = typename S::ForceSource;
+};
+template <class S>
+using GradientSourceOf = typename GradientSourceTrait<S>::type;
+template <class S>
+using ForceSourceOf = typename ForceSourceTrait<S>::type;
 
 }  // namespace arena

@@ -569,7 +569,7 @@ class Simulation {
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
     const double Hi2 = supports_[i] * supports_[i];
-    const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
+    const auto pairs = for_each_force_partner(i, hits, skip_none, [&](std::uint32_t j, const Vec3& dx, double r2) {
       const Part& pj = parts_[j];
       S::force_pair(pi, pj, force_pair_geometry<K>(dx, r2, hi_inv, Hi2, 1.0 / pj.h), params_);
     });
@@ -577,43 +577,64 @@ class Simulation {
     return pairs;
   }
 
-  // Calls visit(j, dx, r2) for every force partner j of particle i (r_ij < max(H_i, H_j)), in
-  // tree-walk order; then sets i's neighbour-bin extrema for the limiter. Returns the number of
-  // partners. `hits` is the symmetric walk of i's leaf unless the lists are in use (they then
+  // Calls visit(j, dx, r2) for every force partner j of particle i (r_ij < max(H_i, H_j)) that
+  // `skip(j, state)` does not leave to another particle, in tree-walk order; then sets i's
+  // neighbour-bin extrema (over every partner, skipped or not) for the limiter. Returns the number
+  // of partners. `hits` is the symmetric walk of i's leaf unless the lists are in use (they then
   // cover every partner: choose_neighbour_source(1.0) ran after the last h change).
   struct Partner {
     std::uint32_t j;
     Vec3 dx;
     double r2;
   };
-  template <class Visit>
-  std::uint64_t for_each_force_partner(std::uint32_t i, const std::vector<LeafHit>& hits, Visit&& visit) {
-    TimeBin min_bin = std::numeric_limits<TimeBin>::max(), max_bin = 0;
+  static constexpr auto skip_none = [](std::uint32_t, const auto&) { return false; };
+  template <class Skip, class Visit>
+  std::uint64_t for_each_force_partner(std::uint32_t i, const std::vector<LeafHit>& hits, Skip&& skip, Visit&& visit) {
+    constexpr TimeBin no_bin = std::numeric_limits<TimeBin>::max();
+    TimeBin min_bin = no_bin, max_bin = 0;
     const double Hi = supports_[i];
     const double Hi2 = Hi * Hi;
     // The partners first, without a branch per candidate (about half the candidates are
-    // partners, so a branch would be mispredicted about every other time); then the visits.
+    // partners, so a branch would be mispredicted about every other time); then the visits. The
+    // symmetric loop leaves about half of the partners to them, dropped without a branch too.
     thread_local std::vector<Partner> partners;
-    std::size_t count = 0;
+    std::size_t n = 0;
     for_each_candidate(i, Hi, WalkKind::symmetric, hits, lists_in_use_, [&](std::uint32_t j, const Vec3& dx) {
-      if (count == partners.size()) partners.resize(2 * count + 64);
+      if (n == partners.size()) partners.resize(2 * n + 64);
       const double r2 = norm2(dx);
       const double Hj = supports_[j];
-      partners[count] = {j, dx, r2};
-      count += static_cast<std::size_t>((r2 < Hi2) | (r2 < Hj * Hj));
+      partners[n] = {j, dx, r2};
+      n += static_cast<std::size_t>((r2 < Hi2) | (r2 < Hj * Hj));
     });
-    for (std::size_t k = 0; k < count; ++k) {
-      const Partner& p = partners[k];
-      visit(p.j, p.dx, p.r2);
-      const TimeBin bin = partners_[p.j].bin;
-      if (bin > 0) min_bin = std::min(min_bin, bin);
+    auto extend_bins = [&](TimeBin bin) {
+      min_bin = std::min(min_bin, bin > 0 ? bin : no_bin);
       max_bin = std::max(max_bin, bin);
+    };
+    if constexpr (std::is_same_v<std::decay_t<Skip>, std::decay_t<decltype(skip_none)>>) {
+      for (std::size_t k = 0; k < n; ++k) {
+        visit(partners[k].j, partners[k].dx, partners[k].r2);
+        extend_bins(partners_[partners[k].j].bin);
+      }
+    } else {
+      thread_local std::vector<std::uint32_t> kept;
+      kept.resize(n);
+      std::size_t count = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t j = partners[k].j;
+        const PartnerState& state = partners_[j];
+        extend_bins(state.bin);
+        kept[count] = static_cast<std::uint32_t>(k);
+        count += static_cast<std::size_t>(!skip(j, state));
+      }
+      for (std::size_t c = 0; c < count; ++c) {
+        const Partner& p = partners[kept[c]];
+        visit(p.j, p.dx, p.r2);
+      }
     }
-    const std::uint64_t pairs = count;
     Part& pi = parts_[i];
-    pi.min_ngb_bin = min_bin == std::numeric_limits<TimeBin>::max() ? 0 : min_bin;
+    pi.min_ngb_bin = min_bin == no_bin ? 0 : min_bin;
     pi.max_ngb_bin = max_bin;
-    return pairs;
+    return n;
   }
 
   // Schemes whose pair force is antisymmetric and costly (GIZMO's Riemann flux) evaluate each
@@ -627,8 +648,11 @@ class Simulation {
   void gradient_stage() {
     if constexpr (S::has_gradient_loop) {
       const auto start = omp_get_wtime();
+      gradient_sources_.resize(parts_.size());
 #pragma omp parallel
       {
+#pragma omp for schedule(static)
+        for (std::size_t j = 0; j < parts_.size(); ++j) gradient_sources_[j] = S::gradient_source(parts_[j]);
         GatherColumns columns;
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t l = 0; l < active_leaves_.size(); ++l) {
@@ -643,7 +667,8 @@ class Simulation {
             for (std::uint32_t start = 0; start < span.count; start += GatherColumns::capacity) {
               const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, span.count - start));
               columns.fill<K>(box_, positions_.data(), positions_[i], neighbours + start, m, h_inv);
-              for (int k = 0; k < m; ++k) S::gradient_pair(sums, pi, parts_[neighbours[start + k]], columns.pair(k));
+              for (int k = 0; k < m; ++k)
+                S::gradient_pair(sums, pi, gradient_sources_[neighbours[start + k]], columns.pair(k));
             }
             S::gradient_finish(pi, sums);
           }
@@ -1009,6 +1034,10 @@ class Simulation {
     TimeBin bin;
   };
   std::vector<PartnerState> partners_;  // per particle, from refit_tree: valid in the force stage
+  // per particle, what the gradient loop reads of a neighbour: filled as that loop starts
+  std::vector<GradientSourceOf<S>> gradient_sources_;
+  // per particle, what the symmetric force loop reads of a partner: filled as that loop starts
+  std::vector<ForceSourceOf<S>> force_sources_;
   NeighbourLists lists_;
   double list_drift_ = 0;      // bound on any particle's displacement since the lists' build
   bool lists_valid_ = false;   // built for the current tree order

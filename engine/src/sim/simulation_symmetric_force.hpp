@@ -19,9 +19,12 @@ std::uint64_t Simulation<S, K>::symmetric_force_stage() {
   // The particle-index range each block's shares reach, so that a particle skips the others.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
   const std::size_t leaves = active_leaves_.size();
+  force_sources_.resize(parts_.size());
   std::uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
   {
+#pragma omp for schedule(static)
+    for (std::size_t j = 0; j < parts_.size(); ++j) force_sources_[j] = S::force_source(parts_[j]);
     std::vector<LeafHit> hits;
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t b = 0; b < blocks; ++b) {
@@ -62,14 +65,15 @@ std::uint64_t Simulation<S, K>::symmetric_force_particle(std::uint32_t i, const 
   ForcePairBatch batch;
   auto flush = [&] {
     batch.geometry<K>(hi_inv, Hi2);
-    S::force_batch(pi, parts_.data(), batch, params_, shares.data());
+    S::force_batch(pi, parts_.data(), force_sources_.data(), batch, params_, shares.data());
     batch.n = 0;
   };
-  const auto pairs = for_each_force_partner(i, hits, [&](std::uint32_t j, const Vec3& dx, double r2) {
+  // j evaluates a pair of two active particles with j < i, and leaves i's share.
+  auto evaluated_by_j = [&](std::uint32_t j, const PartnerState& pj) { return (pj.end == ti_current_) & (j <= i); };
+  const auto pairs = for_each_force_partner(i, hits, evaluated_by_j, [&](std::uint32_t j, const Vec3& dx, double r2) {
     const auto& pj = partners_[j];
     const bool j_active = pj.end == ti_current_;
-    if (j_active && j <= i) return;  // j evaluates the pair and leaves i's share
-    if (j_active) lowest = std::min(lowest, j), highest = std::max(highest, j);
+    lowest = std::min(lowest, j_active ? j : lowest), highest = std::max(highest, j_active ? j : highest);
     batch.add(j, j_active, dx, r2, pj.h_inv);
     if (batch.full()) flush();
   });

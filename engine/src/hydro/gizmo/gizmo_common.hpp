@@ -226,13 +226,20 @@ inline GradientSums gradient_begin(GizmoPart& p) {
   return s;
 }
 
+// What the gradient loop reads of a neighbour: its primitives, packed (one cache line instead
+// of two scattered over the particle).
+struct GradientSource {
+  std::array<double, n_primitives> phi;
+};
+inline GradientSource gradient_source(const GizmoPart& p) { return {{p.rho, p.w.x, p.w.y, p.w.z, p.P}}; }
+
 // Well-behaved: sum (phi_j - phi_i)(x_j - x_i) W_i (B applied at the end); otherwise the SPH
 // fallback sum (phi_j - phi_i) grad_i W_i (V applied at the end).
-inline void gradient_pair(GradientSums& s, const GizmoPart& pi, const GizmoPart& pj, const DensityPair& pair) {
+inline void gradient_pair(GradientSums& s, const GizmoPart& pi, const GradientSource& pj, const DensityPair& pair) {
   const bool matrix = well_behaved(pi);
   const Vec3 weight = matrix ? (-pair.Wi.w) * pair.dx : (pair.r > 0 ? pair.Wi.dw_dr / pair.r : 0.0) * pair.dx;
   for (int k = 0; k < n_primitives; ++k) {
-    const double phi_j = primitive(pj, k);
+    const double phi_j = pj.phi[k];
     s.gradient[k] += (phi_j - primitive(pi, k)) * weight;
     s.phi_min[k] = std::min(s.phi_min[k], phi_j);
     s.phi_max[k] = std::max(s.phi_max[k], phi_j);

@@ -57,8 +57,10 @@ struct GizmoScheme {
 
   // ---- gradient loop -------------------------------------------------------------------------
   using GradientSums = gizmo::GradientSums;
+  using GradientSource = gizmo::GradientSource;
+  static GradientSource gradient_source(const Part& p) { return gizmo::gradient_source(p); }
   static GradientSums gradient_begin(Part& p) { return gizmo::gradient_begin(p); }
-  static void gradient_pair(GradientSums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+  static void gradient_pair(GradientSums& s, const Part& pi, const GradientSource& pj, const DensityPair& pair) {
     gizmo::gradient_pair(s, pi, pj, pair);
   }
   static void gradient_finish(Part& p, const GradientSums& s) { gizmo::gradient_finish(p, s); }
@@ -93,10 +95,13 @@ struct GizmoScheme {
                               PairShare& share_j) {
     flux_pair<Policy>(pi, pj, pair, params, &share_j);
   }
-  // The same for a chunk of partners at once (SIMD lanes); `shares` is indexed by particle.
-  static void force_batch(Part& pi, const Part* parts, const ForcePairBatch& batch, const Params& params,
-                          PairShare* shares) {
-    flux_batch<Policy>(pi, parts, batch, params, shares);
+  // The same for a chunk of partners at once (SIMD lanes); `sources` (force_source of each
+  // particle) and `shares` are indexed by particle.
+  using ForceSource = FluxSource;
+  static ForceSource force_source(const Part& p) { return flux_source(p); }
+  static void force_batch(Part& pi, const Part* parts, const ForceSource* sources, const ForcePairBatch& batch,
+                          const Params& params, PairShare* shares) {
+    flux_batch<Policy>(pi, parts, sources, batch, params, shares);
   }
   static void receive_pair(Part& p, PairShare& share) { receive_flux<Policy>(p, share); }
   static void end_force(Part& p) {
