@@ -46,8 +46,13 @@ inline FaceStates reconstruct(const GizmoPart& pi, const GizmoPart& pj, const Ve
     const double phi_i = primitive(pi, k), phi_j = primitive(pj, k);
     const double mid_i = phi_i + dot(pi.gradient[k], xf_minus_xi);
     const double mid_j = phi_j + dot(pj.gradient[k], xf_minus_xj);
-    s.left[k] = face_limiter ? limit_face_value(phi_i, phi_j, mid_i, ratio_i) : mid_i;
-    s.right[k] = face_limiter ? limit_face_value(phi_j, phi_i, mid_j, ratio_j) : mid_j;
+    if (face_limiter) {
+      const FaceBounds bounds = face_limiter_bounds(phi_i, phi_j);
+      s.left[k] = limit_face_value(phi_i, phi_j, mid_i, ratio_i, bounds);
+      s.right[k] = limit_face_value(phi_j, phi_i, mid_j, ratio_j, bounds);
+    } else {
+      s.left[k] = mid_i, s.right[k] = mid_j;
+    }
   }
   for (auto* W : {&s.left, &s.right}) {
     Vec3 v{(*W)[1], (*W)[2], (*W)[3]};

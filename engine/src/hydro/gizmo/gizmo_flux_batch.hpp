@@ -151,8 +151,9 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
         const double phi_i = prim_i[q], phi_j = prim[q][k];
         const double mid_i = phi_i + (grad_i[q][0] * xix + grad_i[q][1] * xiy + grad_i[q][2] * xiz);
         const double mid_j = phi_j + (grad[q][0][k] * xjx + grad[q][1][k] * xjy + grad[q][2][k] * xjz);
-        const double lim_i = limit_face_value(phi_i, phi_j, mid_i, ratio_i);
-        const double lim_j = limit_face_value(phi_j, phi_i, mid_j, ratio_j);
+        const FaceBounds bounds = face_limiter_bounds(phi_i, phi_j);
+        const double lim_i = limit_face_value(phi_i, phi_j, mid_i, ratio_i, bounds);
+        const double lim_j = limit_face_value(phi_j, phi_i, mid_j, ratio_j, bounds);
         left[q] = face_limiter ? lim_i : mid_i;
         right[q] = face_limiter ? lim_j : mid_j;
       }

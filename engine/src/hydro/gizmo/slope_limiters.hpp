@@ -48,15 +48,19 @@ inline FaceBounds face_limiter_bounds(double phi_i, double phi_j) {
 }
 
 // The face value at side i: phi_mid0 = phi_i + grad phi_i . (x_f - x_i) is the unlimited
-// reconstruction, distance_ratio = |x_f - x_i| / r_ij (psi_2 = 1/4).
-inline double limit_face_value(double phi_i, double phi_j, double phi_mid0, double distance_ratio) {
+// reconstruction, distance_ratio = |x_f - x_i| / r_ij (psi_2 = 1/4). `bounds` are the pair's
+// face_limiter_bounds, the same for both sides (its four divisions are then done once a pair).
+inline double limit_face_value(double phi_i, double phi_j, double phi_mid0, double distance_ratio,
+                               const FaceBounds& bounds) {
   constexpr double psi2 = 0.25;
   const double delta2 = psi2 * std::abs(phi_i - phi_j);
   const double phi_bar = phi_i + distance_ratio * (phi_j - phi_i);
-  const FaceBounds bounds = face_limiter_bounds(phi_i, phi_j);
   const double rising = max_of(bounds.minus, min_of(phi_bar + delta2, phi_mid0));
   const double falling = min_of(bounds.plus, max_of(phi_bar - delta2, phi_mid0));
   return phi_i < phi_j ? rising : falling;
+}
+inline double limit_face_value(double phi_i, double phi_j, double phi_mid0, double distance_ratio) {
+  return limit_face_value(phi_i, phi_j, phi_mid0, distance_ratio, face_limiter_bounds(phi_i, phi_j));
 }
 
 }  // namespace arena::gizmo
