@@ -246,28 +246,41 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
   else
     toro ? lanes(no{}, yes{}) : lanes(no{}, no{});
 
-  // The sums, in partner order.
+  // The sums, in partner order. i's sums are held in locals: a store into pi could alias a
+  // share, so sums kept in pi would go through memory at every partner.
   // (o_dhi and o_dhj are zero where flux_pair skips the h-rate terms.)
+  struct Sums {
+    double v_sig, dh_dt, dm_dt, dE_dt;
+    Vec3 dp_dt, mass_flux_dx;
+  };
+  auto load = [](const GizmoPart& p) { return Sums{p.v_sig, p.dh_dt, p.dm_dt, p.dE_dt, p.dp_dt, p.mass_flux_dx}; };
+  auto store = [](const Sums& s, GizmoPart& p) {
+    p.v_sig = s.v_sig, p.dh_dt = s.dh_dt, p.dm_dt = s.dm_dt, p.dE_dt = s.dE_dt;
+    p.dp_dt = s.dp_dt, p.mass_flux_dx = s.mass_flux_dx;
+  };
+  Sums sum = load(pi);
   for (int k = 0; k < n; ++k) {
     FluxShare* share = b.both[k] ? &shares[b.j[k]] : nullptr;
     const double result = o_result[k];
     if (result == lane_scalar) {
+      store(sum, pi);
       flux_pair<Policy>(pi, parts[b.j[k]], b.pair(k), params, share);
+      sum = load(pi);
       continue;
     }
-    pi.v_sig = std::max(pi.v_sig, o_vsig[k]);
-    pi.dh_dt -= o_dhi[k];
+    sum.v_sig = std::max(sum.v_sig, o_vsig[k]);
+    sum.dh_dt -= o_dhi[k];
     if (share) {
       share->v_sig = std::max(share->v_sig, o_vsig[k]);
       share->dh += o_dhj[k];
     }
     if (result == lane_no_face) continue;
     const Vec3 Fp{o_Fp[0][k], o_Fp[1][k], o_Fp[2][k]};
-    pi.dm_dt -= o_Fm[k];
-    pi.dp_dt -= Fp;
-    pi.dE_dt -= o_dEi[k];
+    sum.dm_dt -= o_Fm[k];
+    sum.dp_dt -= Fp;
+    sum.dE_dt -= o_dEi[k];
     const Vec3 mass_flux_dx = o_Fm[k] * Vec3{b.dx[k], b.dy[k], b.dz[k]};
-    if constexpr (Policy::mass_flux) pi.mass_flux_dx += mass_flux_dx;
+    if constexpr (Policy::mass_flux) sum.mass_flux_dx += mass_flux_dx;
     if (share) {
       share->dm += o_Fm[k];
       share->dp += Fp;
@@ -275,6 +288,7 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
       if constexpr (Policy::mass_flux) share->mass_flux_dx += mass_flux_dx;
     }
   }
+  store(sum, pi);
 }
 
 }  // namespace arena::gizmo
