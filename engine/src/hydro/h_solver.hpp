@@ -13,17 +13,17 @@
 
 namespace arena {
 
-struct NeighbourEntry {
+struct NeighbourEntry {  // one cache line
   std::uint32_t j;
   Vec3 dx;  // x_i - x_j
-  double r2;
   double r;
   kernels::KernelValue W;  // at the h of the latest number-density evaluation (0 beyond H)
 };
 
 // A particle's gathered neighbours. The storage keeps its largest size, so that a gather writes
 // each candidate's slot first and then keeps it or not, without a branch per candidate (about
-// one candidate in five or six falls outside the radius, at random).
+// one candidate in five or six falls outside the radius, at random). A gather leaves the kernel
+// values unset: number_density sets them.
 class NeighbourList {
  public:
   void clear() { size_ = 0; }

@@ -411,24 +411,31 @@ class Simulation {
   void gather(std::uint32_t i, double radius, const std::vector<LeafHit>* leaf_hits, std::vector<LeafHit>& own_hits,
               NeighbourList& list) const {
     list.clear();
-    const double radius2 = radius * radius;
-    auto add = [&](std::uint32_t j, const Vec3& dx) {
-      NeighbourEntry& e = *list.room(1);
-      const double r2 = norm2(dx);
-      e.j = j;
-      e.dx = dx;
-      e.r2 = r2;
-      e.r = std::sqrt(r2);
-      e.W = {};
-      list.keep(r2 < radius2 ? 1 : 0);
-    };
     const bool from_list = lists_in_use_ && lists_.covers(i, radius, list_drift_);
     const auto* hits = leaf_hits ? leaf_hits : &own_hits;
     if (!from_list && (lists_in_use_ || !leaf_hits)) {
       tree_.walk(positions_[i], positions_[i], radius, WalkKind::gather, own_hits);
       hits = &own_hits;
     }
-    for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, add);
+    // Room for every candidate first, then a local count: the entries are written without a
+    // size kept in memory between them. (The h solve sets the kernel values of every entry.)
+    std::size_t bound = 0;
+    if (from_list)
+      bound = lists_.of(i).size();
+    else
+      for (const auto& hit : *hits) bound += hit.end - hit.begin;
+    NeighbourEntry* out = list.room(bound);
+    std::size_t n = 0;
+    const double radius2 = radius * radius;
+    for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, [&](std::uint32_t j, const Vec3& dx) {
+      const double r2 = norm2(dx);
+      NeighbourEntry& e = out[n];
+      e.j = j;
+      e.dx = dx;
+      e.r = std::sqrt(r2);
+      n += r2 < radius2 ? 1 : 0;
+    });
+    list.keep(n);
   }
 
   // ---- density and h (PHYSICS.md 1.4, 1.5) -------------------------------------------------
