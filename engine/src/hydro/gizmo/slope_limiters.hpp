@@ -49,7 +49,8 @@ inline FaceBounds face_limiter_bounds(double phi_i, double phi_j) {
 
 // The face value at side i: phi_mid0 = phi_i + grad phi_i . (x_f - x_i) is the unlimited
 // reconstruction, distance_ratio = |x_f - x_i| / r_ij (psi_2 = 1/4). `bounds` are the pair's
-// face_limiter_bounds, the same for both sides (its four divisions are then done once a pair).
+// face_limiter_bounds, shared by both sides so that its four divisions are done once a pair
+// (with the arguments swapped they differ only in the sign of a zero bound, for phi = +0 and -0).
 inline double limit_face_value(double phi_i, double phi_j, double phi_mid0, double distance_ratio,
                                const FaceBounds& bounds) {
   constexpr double psi2 = 0.25;
