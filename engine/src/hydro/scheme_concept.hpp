@@ -10,6 +10,7 @@
 // engine packs for every particle as the loop starts.
 #include <concepts>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "core/parameters.hpp"
@@ -51,26 +52,18 @@ concept Scheme = requires(typename S::Part& p, const typename S::Part& q, const 
 // gradient loop and the symmetric force loop), or an empty type for a scheme without that loop.
 struct NoSource {};
 template <class S>
-struct GradientSourceTrait {
-  using type = NoSource;
-};
+auto gradient_source_type() {
+  if constexpr (requires { typename S::GradientSource; }) return std::type_identity<typename S::GradientSource>{};
+  else return std::type_identity<NoSource>{};
+}
 template <class S>
-  requires requires { typename S::GradientSource; }
-struct GradientSourceTrait<S> {
-  using type = typename S::GradientSource;
-};
+auto force_source_type() {
+  if constexpr (requires { typename S::ForceSource; }) return std::type_identity<typename S::ForceSource>{};
+  else return std::type_identity<NoSource>{};
+}
 template <class S>
-struct ForceSourceTrait {
-  using type = NoSource;
-};
+using GradientSourceOf = typename decltype(gradient_source_type<S>())::type;
 template <class S>
-  requires requires { typename S::ForceSource; }
-struct ForceSourceTrait<S> {
-  using type = typename S::ForceSource;
-};
-template <class S>
-using GradientSourceOf = typename GradientSourceTrait<S>::type;
-template <class S>
-using ForceSourceOf = typename ForceSourceTrait<S>::type;
+using ForceSourceOf = typename decltype(force_source_type<S>())::type;
 
 }  // namespace arena

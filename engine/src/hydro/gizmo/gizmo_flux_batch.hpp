@@ -27,6 +27,7 @@ struct alignas(64) FluxSource {
   double prim[n_primitives], grad[n_primitives][3], B[9], v[3];
   double c, m, h, volume, well;
 };
+static_assert(sizeof(FluxSource) == 5 * 64);
 
 inline FluxSource flux_source(const GizmoPart& p) {
   FluxSource s;
