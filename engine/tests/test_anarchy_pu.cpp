@@ -67,17 +67,17 @@ TEST(AnarchyPu, ParameterDefaultsAreSwiftValues) {
   EXPECT_DOUBLE_EQ(p.diffusion_beta, 0.01);
   EXPECT_DOUBLE_EQ(p.diffusion_alpha_max, 1.0);
   EXPECT_DOUBLE_EQ(p.diffusion_alpha_min, 0.0);
-  EXPECT_TRUE(p.pu.u_change_timestep);
+  EXPECT_FALSE(p.pu.u_change_timestep);  // as SWIFT@HEAD, unlike PU
   EXPECT_DOUBLE_EQ(p.kernel_gamma, Kernel::gamma);
   auto file = ParameterFile::from_string(
       "Scheme: {kernel: cubic-spline}\nSPH: {viscosity_alpha: 0.3, viscosity_alpha_max: 1.5, viscosity_length: 0.1,"
-      " diffusion_beta: 0.02, u_change_timestep: false}\n");
+      " diffusion_beta: 0.02, u_change_timestep: true}\n");
   const auto q = AnarchyPu::read_params(file);
   EXPECT_DOUBLE_EQ(q.pu.viscosity.alpha, 0.3);
   EXPECT_DOUBLE_EQ(q.alpha_max, 1.5);
   EXPECT_DOUBLE_EQ(q.viscosity_length, 0.1);
   EXPECT_DOUBLE_EQ(q.diffusion_beta, 0.02);
-  EXPECT_FALSE(q.pu.u_change_timestep);
+  EXPECT_TRUE(q.pu.u_change_timestep);
   EXPECT_DOUBLE_EQ(q.kernel_gamma, kernels::CubicSpline::gamma);
   EXPECT_NO_THROW(file.check_unknown());
 }

@@ -94,7 +94,9 @@ struct AnarchyPu : PressureEnergy {
 
   static Params read_params(ParameterFile& file) {
     Params params;
-    params.pu = pu::read_params(file, 0.1);  // SPH.viscosity_alpha (initial) and SPH.u_change_timestep
+    // SPH.viscosity_alpha (initial) and SPH.u_change_timestep, off as in SWIFT@HEAD: with it on, the
+    // Sedov front drives dt below dt_min (configs/schemes/anarchy-pu.yaml says how).
+    params.pu = pu::read_params(file, 0.1, false);
     params.alpha_max = file.get_double("SPH.viscosity_alpha_max", params.alpha_max);
     params.alpha_min = file.get_double("SPH.viscosity_alpha_min", params.alpha_min);
     params.viscosity_length = file.get_double("SPH.viscosity_length", params.viscosity_length);

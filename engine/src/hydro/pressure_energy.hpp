@@ -24,10 +24,10 @@ struct Params {
   bool u_change_timestep = true;  // SWIFT@2019 |0.1 u / du/dt| condition (PHYSICS.md 2.3)
 };
 
-inline Params read_params(ParameterFile& file, double default_alpha) {
+inline Params read_params(ParameterFile& file, double default_alpha, bool default_u_change) {
   Params params;
   params.viscosity = sph::ViscosityParams::read(file, default_alpha);
-  params.u_change_timestep = file.get_bool("SPH.u_change_timestep", true);
+  params.u_change_timestep = file.get_bool("SPH.u_change_timestep", default_u_change);
   return params;
 }
 
@@ -120,7 +120,7 @@ struct PressureEnergy {
   static constexpr std::string_view description = "Pressure-Energy SPH (Hopkins 2013), fixed viscosity";
   static constexpr bool has_gradient_loop = false;
 
-  static Params read_params(ParameterFile& file) { return pu::read_params(file, 0.8); }
+  static Params read_params(ParameterFile& file) { return pu::read_params(file, 0.8, true); }
   static void init_from_ic(Part& p, double u) { p.u = p.u_full = u; }
   static void after_first_density(Part&) {}
 
