@@ -2,9 +2,11 @@
 #
 # Timing fairness: `threads:` is the run's OpenMP thread count, and Snakemake never schedules more
 # threads than --cores, so with `--cores 2` and threads: 2 exactly one engine run executes at a
-# time and no timed run shares a core with another job. (With threads: 1, two single-thread jobs
-# may run side by side, each on its own core.) The report states the thread count of every run
-# (from run_summary.json) and the CPU model (from /proc/cpuinfo).
+# time. Where runs do go side by side (threads: 1, or a bigger machine), each holds its own CPUs:
+# run-engine takes `threads` CPUs nobody else holds (pipelines/core_slots.py, per-CPU locks shared
+# by every study on the machine) and restricts the engine's affinity to them; the run log names
+# them. The report states the thread count of every run (from run_summary.json) and the CPU model
+# (from /proc/cpuinfo).
 #
 # Failed runs: exit 2 (numerical failure, run_summary status "failed") and crashes still produce
 # run_summary.json (a crash gets one written by pipelines/tools.py) and the rule succeeds, so the

@@ -3,8 +3,9 @@
 They glue the stages together and keep failure handling out of shell one-liners:
 
 - ``engine-stamp``: write the engine version stamp (only if its text changed).
-- ``run-engine``: ``arena run`` into a run directory; a numerical failure (exit 2) or a crash
-  still leaves a ``run_summary.json`` (status "failed") and exits 0, so the report can show it.
+- ``run-engine``: ``arena run`` into a run directory, on CPUs no concurrent run uses
+  (``core_slots.py``); a numerical failure (exit 2) or a crash still leaves a
+  ``run_summary.json`` (status "failed") and exits 0, so the report can show it.
 - ``final-snapshot``: print the path of a run's last snapshot.
 - ``score``: ``analysis score`` for a good run, a "failed" record for a failed one, plus the
   pipeline's fields (label, variant, scan parameter and value, status, reason, threads).
@@ -25,6 +26,8 @@ import subprocess
 import sys
 from pathlib import Path
 from typing import Any
+
+from core_slots import CoreSlots
 
 PYTHON = "/usr/bin/python3"
 ROOT = Path(__file__).resolve().parent.parent
@@ -79,7 +82,10 @@ def cmd_run_engine(args: argparse.Namespace) -> int:
     for s in args.set or []:
         cmd += ["--set", s]
     print("run-engine:", " ".join(cmd), flush=True)
-    proc = subprocess.run(cmd)
+    with (slots := CoreSlots(args.threads)) as cpus:
+        note = " (fewer CPUs than threads: shared)" if slots.shared else ""
+        print(f"run-engine: on CPUs {','.join(map(str, cpus))}{note}", flush=True)
+        proc = subprocess.run(cmd, preexec_fn=lambda: os.sched_setaffinity(0, cpus))
     summary = run_dir / "run_summary.json"
     print(f"run-engine: exit code {proc.returncode}", flush=True)
     if proc.returncode == 0:
