@@ -53,7 +53,7 @@ class CoreSlots:
                 self._files.append(fd)
                 self.cpus.append(cpu)
                 if len(self.cpus) == want:
-                    return self.cpus
+                    return list(self.cpus)  # a copy: the release empties self.cpus
             # Not enough free CPUs (another study holds some): give back what we took and retry,
             # so that two waiting runs cannot each hold half of what the other needs.
             self._release()
