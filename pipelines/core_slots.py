@@ -32,7 +32,6 @@ class CoreSlots:
     def __init__(self, count: int, poll_seconds: float = 0.2):
         self.count = count
         self.poll_seconds = poll_seconds
-        self.cpus: list[int] = []
         self.shared = False
         self._files: list[int] = []
 
@@ -43,6 +42,7 @@ class CoreSlots:
         directory = lock_dir()
         directory.mkdir(parents=True, exist_ok=True)
         while True:
+            held = []
             for cpu in available:
                 fd = os.open(directory / f"cpu{cpu}.lock", os.O_RDWR | os.O_CREAT, 0o644)
                 try:
@@ -51,9 +51,9 @@ class CoreSlots:
                     os.close(fd)
                     continue
                 self._files.append(fd)
-                self.cpus.append(cpu)
-                if len(self.cpus) == want:
-                    return list(self.cpus)  # a copy: the release empties self.cpus
+                held.append(cpu)
+                if len(held) == want:
+                    return held
             # Not enough free CPUs (another study holds some): give back what we took and retry,
             # so that two waiting runs cannot each hold half of what the other needs.
             self._release()
@@ -63,7 +63,6 @@ class CoreSlots:
         for fd in self._files:
             os.close(fd)  # closing drops the flock
         self._files.clear()
-        self.cpus.clear()
 
     def __exit__(self, *exc) -> None:
         self._release()
