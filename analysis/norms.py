@@ -1,4 +1,4 @@
-"""L1 norms per particle (paper eq. 19) and the scoring regions of each test (PHYSICS.md 5).
+"""L1 norms per particle (paper eq. 19) and the scoring regions of each test (docs/physics.md 5).
 
 L1 = (1/n) sum_i |Q_i - Q_true(x_i)| over the n particles inside a region, with Q_true
 the exact (or reference) solution at the particle's coordinate.  The regions:
@@ -12,7 +12,7 @@ the exact (or reference) solution at the particle's coordinate.  The regions:
   rarefaction tail, the contact and the shock; plus ``tube``, 0.26 < x < 1.63, the part
   of the periodic 2 x 0.5 x 0.5 box that the inverted Sod problem at x = 0 = 2 does not
   reach before t = 0.2 (outside it the single-interface exact solution does not apply).
-  ``sod_variant="script"`` scores against the paper script's solution (PHYSICS.md 6.10).
+  ``sod_variant="script"`` scores against the paper script's solution (docs/physics.md 6.10).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The ``score`` sub-command: one JSON record per run (docs/formats.md, PHYSICS.md 5).
+"""The ``score`` sub-command: one JSON record per run (docs/formats.md, docs/physics.md 5).
 
 Record keys: test, scheme, kernel, n, l1 {region: value}, wall_seconds, steps,
 particle_updates, time; plus num_particles, status, regions {region: {lo, hi,
@@ -24,7 +24,7 @@ def resolution_label(test: str, num_particles: int) -> int:
     """The resolution label n of a run from its particle count.
 
     Sedov/Gresho/Evrard: N = n^3.  Sod (label = right glass N^3, left (2N)^3, each
-    tiled twice, PHYSICS.md 5.5): N = 2 (2n)^3 + 2 n^3 = 18 n^3.
+    tiled twice, docs/physics.md 5.5): N = 2 (2n)^3 + 2 n^3 = 18 n^3.
     """
     per = 18.0 if test == "sod" else 1.0
     return int(round((num_particles / per) ** (1.0 / 3.0)))

@@ -1,5 +1,5 @@
 # Full study of the paper: six schemes x three kernels x N in {16, 32, 64} x four tests,
-# faithful glasses (t = 100, PHYSICS.md 5.1). Sod labels 16, 32, 64 need glasses up to 128^3.
+# faithful glasses (t = 100, docs/physics.md 5.1). Sod labels 16, 32, 64 need glasses up to 128^3.
 # Very long on a 2-core machine: plan with `snakemake -n --configfile configs/full.yaml`.
 study: full
 schemes: [du, da, pu, anarchy-pu, gizmo-mfm, gizmo-mfv]

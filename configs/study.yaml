@@ -7,7 +7,7 @@ study: study
 # the binary does not exist yet); or an explicit list such as [du, pu].
 schemes: available
 kernels: [wendland-c2]
-eta: 1.2348                 # SPH.resolution_eta (PHYSICS.md 1.4)
+eta: 1.2348                 # SPH.resolution_eta (docs/physics.md 1.4)
 threads: 2                  # OpenMP threads per engine run; with --cores 2, one run at a time
 
 # Resolution labels per test (Sod label N = right glass N^3, left (2N)^3) and the fiducial label
@@ -20,7 +20,7 @@ tests:
   evrard: {n: [16, 32], fiducial: 32}
 
 glass:
-  mode: fast                # ics glass-params --mode (fast: damped relaxation; faithful: PHYSICS.md 5.1)
+  mode: fast                # ics glass-params --mode (fast: damped relaxation; faithful: docs/physics.md 5.1)
   damping_crossings: null   # fast mode only; null = the ics default
   end_crossings: null
   jitter: 0.001             # ics grid --jitter

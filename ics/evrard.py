@@ -1,4 +1,4 @@
-"""`ics evrard`: Evrard collapse of a cold gas sphere, isolated, self-gravitating (PHYSICS.md 5.4)."""
+"""`ics evrard`: Evrard collapse of a cold gas sphere, isolated, self-gravitating (docs/physics.md 5.4)."""
 from __future__ import annotations
 
 import math

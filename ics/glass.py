@@ -1,7 +1,7 @@
-"""`ics glass-params` and `ics glass-extract`: relaxing a lattice into a glass (PHYSICS.md 5.1).
+"""`ics glass-params` and `ics glass-extract`: relaxing a lattice into a glass (docs/physics.md 5.1).
 
 Two relaxation modes:
-- faithful: PHYSICS.md 5.1 exactly (t_end = 100, dt_max = 1e-2, C_CFL = 0.1, eta = 1.2348,
+- faithful: docs/physics.md 5.1 exactly (t_end = 100, dt_max = 1e-2, C_CFL = 0.1, eta = 1.2348,
   no limiter, periodic), kinetic energy recorded in statistics.txt.
 - fast: the same dynamics with a two-stage velocity damping v *= exp(-dt/tau) each kick
   and a shorter end time: a long tau_1 (engine key Relaxation.damping_time) lets the lattice

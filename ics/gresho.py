@@ -1,4 +1,4 @@
-"""`ics gresho`: Gresho-Chan vortex in the periodic unit box (PHYSICS.md 5.3)."""
+"""`ics gresho`: Gresho-Chan vortex in the periodic unit box (docs/physics.md 5.3)."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""`ics grid`: the jittered cubic lattice a glass is relaxed from (PHYSICS.md 5.1)."""
+"""`ics grid`: the jittered cubic lattice a glass is relaxed from (docs/physics.md 5.1)."""
 from __future__ import annotations
 
 import numpy as np
@@ -6,7 +6,7 @@ import numpy as np
 from . import GAMMA, ICError
 from .hdf5_ic import ParticleSet, sequential_ids, wrap_positions
 
-#: Density (mass/length^3), pressure and initial h*N of the glass lattice (PHYSICS.md 5.1).
+#: Density (mass/length^3), pressure and initial h*N of the glass lattice (docs/physics.md 5.1).
 GLASS_DENSITY = 2.0
 GLASS_PRESSURE = 1.0
 GLASS_H_TIMES_N = 1.2349

@@ -1,6 +1,6 @@
 """Reader and writer of initial-condition files in SWIFT's IC layout (docs/formats.md).
 
-Units: code units (PHYSICS.md 1.1). Coordinates and smoothing lengths are lengths,
+Units: code units (docs/physics.md 1.1). Coordinates and smoothing lengths are lengths,
 velocities length/time, masses mass, internal energies energy per unit mass.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""SPH kernels of PHYSICS.md 1.3: W(r, h) = C / H^3 w(r / H), H = gamma_K h (3D)."""
+"""SPH kernels of docs/physics.md 1.3: W(r, h) = C / H^3 w(r / H), H = gamma_K h (3D)."""
 from __future__ import annotations
 
 import dataclasses
@@ -41,7 +41,7 @@ class Kernel:
         return self.norm / big_h**3 * np.clip(vals, 0.0, None)
 
     def neighbour_number(self, eta: float) -> float:
-        """Equivalent neighbour number (4 pi / 3) (gamma_K eta)^3 (PHYSICS.md 1.4)."""
+        """Equivalent neighbour number (4 pi / 3) (gamma_K eta)^3 (docs/physics.md 1.4)."""
         return 4.0 * math.pi / 3.0 * (self.gamma_k * eta) ** 3
 
 

@@ -1,6 +1,6 @@
 """Glass quality (`ics glass-quality`): SPH density scatter and residual kinetic energy.
 
-The density is the gather estimate of PHYSICS.md 1.5, rho_i = sum_j m_j W(r_ij, h_i) with the
+The density is the gather estimate of docs/physics.md 1.5, rho_i = sum_j m_j W(r_ij, h_i) with the
 self term, computed with a periodic scipy cKDTree and the h stored in the file.
 """
 from __future__ import annotations

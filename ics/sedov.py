@@ -1,4 +1,4 @@
-"""`ics sedov`: Sedov-Taylor blast in the periodic unit box (PHYSICS.md 5.2)."""
+"""`ics sedov`: Sedov-Taylor blast in the periodic unit box (docs/physics.md 5.2)."""
 from __future__ import annotations
 
 import numpy as np

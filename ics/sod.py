@@ -1,4 +1,4 @@
-"""`ics sod`: Sod shock tube in a periodic 2 x 0.5 x 0.5 box (PHYSICS.md 5.5)."""
+"""`ics sod`: Sod shock tube in a periodic 2 x 0.5 x 0.5 box (docs/physics.md 5.5)."""
 from __future__ import annotations
 
 import numpy as np

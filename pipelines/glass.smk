@@ -1,6 +1,6 @@
 # Stage "glass": grid -> arena relaxation -> glass file, per (scheme, kernel, N), as the paper does
 # (each scheme relaxes its own glass with its own fixed parameters, configs/schemes/<scheme>.yaml).
-# Mode fast (damped) or faithful (t = 100, PHYSICS.md 5.1) from the config's glass section.
+# Mode fast (damped) or faithful (t = 100, docs/physics.md 5.1) from the config's glass section.
 
 
 def _glass_mode_args():

@@ -1,6 +1,6 @@
 # Stage "ics": the initial conditions and the engine parameter file of each (test, scheme, kernel, n).
 # Per-test engine settings (end times, dt_max, the limiter on for Sedov and Sod and off for Gresho
-# and Evrard, gravity for Evrard) come from the ics tools' parameter files (PHYSICS.md 5).
+# and Evrard, gravity for Evrard) come from the ics tools' parameter files (docs/physics.md 5).
 # Sod label n needs the glasses 2n (left) and n (right); Evrard needs no glass.
 
 

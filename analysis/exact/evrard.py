@@ -1,7 +1,7 @@
-"""1D spherical Lagrangian reference solution for the Evrard collapse (PHYSICS.md 5.4).
+"""1D spherical Lagrangian reference solution for the Evrard collapse (docs/physics.md 5.4).
 
 SWIFT's example downloads a tabulated ``evrardCollapse3D_exact.txt`` that is not
-available here, so the reference is computed with the recipe of PHYSICS.md 5.4:
+available here, so the reference is computed with the recipe of docs/physics.md 5.4:
 
 * ``N_s`` equal-mass shells (dm = 1/N_s) with interfaces at r_k = sqrt(k/N_s), so that
   M(<r) = r^2 (rho = 1/(2 pi r), M = R = 1); u = 0.05, v = 0 initially; G = 1.
@@ -168,7 +168,7 @@ class _Grid:
         return EvrardEnergies(kinetic, thermal, potential)
 
     def timestep(self, state: EvrardState) -> float:
-        """Courant and acceleration limited step, PHYSICS.md 5.4 item 5."""
+        """Courant and acceleration limited step, docs/physics.md 5.4 item 5."""
         p = self.params
         gm1 = p.gamma - 1.0
         c = np.sqrt(p.gamma * gm1 * state.internal_energy)
@@ -294,7 +294,7 @@ def format_reference(result: EvrardResult) -> str:
     """The text of a reference file: a '#' header (generator, N_s, energies) and 4 columns."""
     ei, ef = result.energies_initial, result.energies_final
     header = [
-        "SPH Arena Evrard collapse 1D Lagrangian reference (PHYSICS.md 5.4)",
+        "SPH Arena Evrard collapse 1D Lagrangian reference (docs/physics.md 5.4)",
         f"generator: analysis.exact.evrard {__version__} recipe {GENERATOR_VERSION}",
         f"n_shells: {result.n_shells}",
         f"time: {result.time:.10g}",

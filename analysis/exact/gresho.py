@@ -1,4 +1,4 @@
-"""Gresho-Chan vortex: the stationary exact solution (PHYSICS.md 5.3, paper eqs. 20-21).
+"""Gresho-Chan vortex: the stationary exact solution (docs/physics.md 5.3, paper eqs. 20-21).
 
 R is the cylindrical radius from the vortex axis (x, y) = (1/2, 1/2); rho0 = 1 and no
 background pressure is added (P0 = 0) unless asked for.  Pressure balances the

@@ -1,4 +1,4 @@
-"""Sedov-Taylor point explosion, parametric similarity solution (PHYSICS.md 5.2).
+"""Sedov-Taylor point explosion, parametric similarity solution (docs/physics.md 5.2).
 
 Sedov (1959) in the parametric form used by SWIFT's ``plotSolution.py`` and the paper
 scripts (``sedov/analyticSolution.py``), for nu = 3 dimensions and adiabatic index g.
@@ -103,7 +103,7 @@ def similarity_profile(
     n_points: int | None = None,
     recipe: Recipe = "converged",
 ) -> SedovSimilarity:
-    """Dimensionless Sedov profile and its energy integral q (PHYSICS.md 5.2).
+    """Dimensionless Sedov profile and its energy integral q (docs/physics.md 5.2).
 
     At V_min: r~ = rho~ = v~ = 0 and p~ = p~ of the next sample (the scripts' convention;
     in the converged recipe that next sample is within 1e-14 of V_min).

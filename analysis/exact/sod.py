@@ -1,4 +1,4 @@
-"""Exact Riemann solver (Toro 2009, ch. 4) for the Sod shock tube (PHYSICS.md 5.5).
+"""Exact Riemann solver (Toro 2009, ch. 4) for the Sod shock tube (docs/physics.md 5.5).
 
 :func:`solve_riemann` finds the star pressure by Newton iteration on
 f_L(p) + f_R(p) + (u_R - u_L) = 0 to a relative tolerance of 1e-12 and handles any
@@ -11,7 +11,7 @@ at t = 0.2 the rarefaction head/tail, contact and shock are at 0.741801, 0.96612
 1.168239, 1.368895.
 
 :func:`script_solution` reproduces the paper's ``sod/analyticSolution.py`` instead
-(a pitfall, PHYSICS.md 6.10): its Newton loop stops after one pass and returns the
+(a pitfall, docs/physics.md 6.10): its Newton loop stops after one pass and returns the
 two-rarefaction guess p = 0.295456, and its shock speed comes from the mass flux with
 that p, so the shock sits at 1.37315.  It is tabulated on 1000 points in [0, 2) and
 interpolated linearly, as the script did.  Use it only to compare with the paper.
@@ -37,7 +37,7 @@ class State:
     p: float
 
 
-#: The Sod states of PHYSICS.md 5.5.
+#: The Sod states of docs/physics.md 5.5.
 SOD_LEFT = State(1.0, 0.0, 1.0)
 SOD_RIGHT = State(0.125, 0.0, 0.1)
 SOD_X0 = 1.0

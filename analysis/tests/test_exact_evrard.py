@@ -44,7 +44,7 @@ def test_reference_file_and_indicative_values(evrard_reference_file):
     assert ref.metadata["n_shells"] == "400"
     assert "generator" in ref.metadata and "evrard1d" in ref.metadata["generator"]
     assert float(ref.metadata["relative_energy_error"]) < 1e-3
-    # Indicative values of PHYSICS.md 5.4 (N_s = 16000); 400 shells are already close.
+    # Indicative values of docs/physics.md 5.4 (N_s = 16000); 400 shells are already close.
     r = np.array([0.3, 0.5])
     np.testing.assert_allclose(ref.interpolate("density", r), [1.056, 0.408], rtol=0.01)
     np.testing.assert_allclose(ref.interpolate("velocity", r), [-1.224, -0.999], rtol=0.01)

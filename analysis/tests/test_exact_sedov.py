@@ -34,7 +34,7 @@ def test_energy_integral_and_shock_radius(t, energy, rho0):
     integrand = e * 4.0 * math.pi * s.radius**2
     total = float(np.sum(0.5 * (integrand[1:] + integrand[:-1]) * np.diff(s.radius)))
     assert total == pytest.approx(energy, rel=1e-3)
-    xi0 = 1.15167  # PHYSICS.md 5.2
+    xi0 = 1.15167  # docs/physics.md 5.2
     assert s.shock_radius == pytest.approx(xi0 * (energy * t**2 / rho0) ** 0.2, rel=1e-5)
     assert shock_radius_coefficient() == pytest.approx(xi0, rel=1e-5)
 

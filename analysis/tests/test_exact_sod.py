@@ -1,4 +1,4 @@
-"""Exact Riemann solver against Toro's tables and the PHYSICS.md 5.5 check values."""
+"""Exact Riemann solver against Toro's tables and the docs/physics.md 5.5 check values."""
 
 import numpy as np
 import pytest

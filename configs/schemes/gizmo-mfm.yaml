@@ -1,4 +1,4 @@
-# Fixed engine parameters of GIZMO-MFM (meshless finite mass; PHYSICS.md 2.5-2.6).
+# Fixed engine parameters of GIZMO-MFM (meshless finite mass; docs/physics.md 2.5-2.6).
 # Applied unchanged (arena run --set) to every glass and every test run of this scheme; never tuned per test.
 Gizmo:
   cell_limiter: true                  # cell-wide slope limiter

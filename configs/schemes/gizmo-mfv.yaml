@@ -1,4 +1,4 @@
-# Fixed engine parameters of GIZMO-MFV (meshless finite volume; PHYSICS.md 2.5, 2.7).
+# Fixed engine parameters of GIZMO-MFV (meshless finite volume; docs/physics.md 2.5, 2.7).
 # Applied unchanged (arena run --set) to every glass and every test run of this scheme; never tuned per test.
 Gizmo:
   cell_limiter: true

@@ -1,4 +1,4 @@
-// Tests of ANARCHY-PU (hydro/anarchy_pu.hpp; PHYSICS.md 2.4): the viscosity switch (rest, shear,
+// Tests of ANARCHY-PU (hydro/anarchy_pu.hpp; docs/physics.md 2.4): the viscosity switch (rest, shear,
 // blast front, decay on tau = H/(ell c)), the diffusion switch (uniform u, contact), the pair
 // terms, and energy and momentum conservation in short in-process runs on small lattices.
 #include <gtest/gtest.h>

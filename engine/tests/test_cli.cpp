@@ -182,7 +182,7 @@ TEST(Cli, EnergyDriftBeyondTheBoundExitsTwo) {
 
 TEST(Cli, MassDriftBeyondTheBoundExitsTwo) {
   // A hot spot puts neighbours on different steps, where MFV's one-sided fluxes exchange mass
-  // unequally (PHYSICS.md 2.7).
+  // unequally (docs/physics.md 2.7).
   auto c = make_case("mdrift", "Health: {max_mass_drift: 1.0e-12}\n");
   write_ic(c.ic, {}, stirred_box(6, 300.0));
   expect_numerical_failure(c, "--set TimeIntegration.time_end=0.05 --set Scheme.name=gizmo-mfv", "total mass drifted");

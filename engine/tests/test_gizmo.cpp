@@ -1,4 +1,4 @@
-// Tests of the GIZMO schemes (hydro/gizmo/; PHYSICS.md 2.5-2.7): gradients, slope limiters,
+// Tests of the GIZMO schemes (hydro/gizmo/; docs/physics.md 2.5-2.7): gradients, slope limiters,
 // face geometry, and whole-engine runs for conservation and equilibrium.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -600,7 +600,7 @@ TEST(GizmoRun, IllConditionedLayerTakesMoreNeighbours) {
   }
 }
 
-// The rescue's vacuum state (PHYSICS.md 2.5) is legal: the health checks count vacuum particles
+// The rescue's vacuum state (docs/physics.md 2.5) is legal: the health checks count vacuum particles
 // instead of failing on their zero mass and density, up to Health.max_vacuum_fraction (at least 8).
 TEST(GizmoMfvRun, HealthChecksCountRescuedVacuumAndFailWhenTooMany) {
   const auto ic = test::lattice(8, 1.0, 1.0, 0.02, 5);

@@ -1,4 +1,4 @@
-// Tests of the self-gravity solver (PHYSICS.md §4, §5.4).
+// Tests of the self-gravity solver (docs/physics.md §4, §5.4).
 #include <gtest/gtest.h>
 #include <omp.h>
 

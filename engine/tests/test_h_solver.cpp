@@ -1,5 +1,5 @@
 // The smoothing-length solve reaches h^3 n(h) = eta^3 for every particle of a glass-like set,
-// from a poor initial guess, with every kernel (PHYSICS.md 1.4).
+// from a poor initial guess, with every kernel (docs/physics.md 1.4).
 #include <gtest/gtest.h>
 
 #include "hydro/density_sph.hpp"

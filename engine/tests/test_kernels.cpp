@@ -1,4 +1,4 @@
-// Kernels: normalisation, derivatives against finite differences, neighbour numbers (PHYSICS.md 1.3-1.4).
+// Kernels: normalisation, derivatives against finite differences, neighbour numbers (docs/physics.md 1.3-1.4).
 #include <gtest/gtest.h>
 
 #include <numbers>

@@ -1,4 +1,4 @@
-// Tests of the GIZMO Riemann solvers (hydro/gizmo/riemann_*.hpp; PHYSICS.md §2.5-2.7, §5.5).
+// Tests of the GIZMO Riemann solvers (hydro/gizmo/riemann_*.hpp; docs/physics.md §2.5-2.7, §5.5).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-"""`ics grid`, glass extraction and glass quality (PHYSICS.md 5.1, 1.3)."""
+"""`ics grid`, glass extraction and glass quality (docs/physics.md 5.1, 1.3)."""
 from __future__ import annotations
 
 import math

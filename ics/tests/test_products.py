@@ -1,4 +1,4 @@
-"""Sedov, Gresho, Sod and Evrard ICs (PHYSICS.md 5.2-5.5)."""
+"""Sedov, Gresho, Sod and Evrard ICs (docs/physics.md 5.2-5.5)."""
 from __future__ import annotations
 
 import math

@@ -1,7 +1,7 @@
 #pragma once
 // The engine's use of the tree gravity solver: only scenes with Gravity.enabled construct it, so
 // hydro-only runs execute no gravity code and store no gravity fields. Forces are computed for the
-// active particles each step (PHYSICS.md 4); the tree is refitted, and rebuilt when loose or when
+// active particles each step (docs/physics.md 4); the tree is refitted, and rebuilt when loose or when
 // the particle order changed. The solver's relative opening criterion uses |a_grav| of each
 // particle's previous evaluation (kept in the particle between steps; zero before the first one,
 // which therefore uses the geometric criterion with Gravity.opening_angle).
@@ -59,7 +59,7 @@ class GravityStage {
     interactions_ += solver_.interactions();
   }
 
-  // sqrt(2 eta eps / |a|) with the total acceleration (PHYSICS.md 4).
+  // sqrt(2 eta eps / |a|) with the total acceleration (docs/physics.md 4).
   template <class Part>
   double timestep(const Part& p) const {
     return gravity::gravity_timestep(p.a_hydro + p.a_grav, eta_, softening_);

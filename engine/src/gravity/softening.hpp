@@ -1,5 +1,5 @@
 #pragma once
-// Kernel-consistent gravitational softening (PHYSICS.md §4; SWIFT src/kernel_gravity.h,
+// Kernel-consistent gravitational softening (docs/physics.md §4; SWIFT src/kernel_gravity.h,
 // src/gravity/Default/gravity_iact.h).
 //
 // The softened pair interaction is derived from the Wendland-C2 kernel. It is parametrised by the

@@ -1,4 +1,4 @@
-// Octree self-gravity: see tree_gravity.hpp for the method (PHYSICS.md §4).
+// Octree self-gravity: see tree_gravity.hpp for the method (docs/physics.md §4).
 #include "gravity/tree_gravity.hpp"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 #pragma once
-// Isolated-boundary (non-periodic) octree self-gravity (PHYSICS.md §4).
+// Isolated-boundary (non-periodic) octree self-gravity (docs/physics.md §4).
 //
 // Barnes-Hut with monopole + traceless quadrupole moments about each node's centre of mass.
 //

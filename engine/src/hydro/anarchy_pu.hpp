@@ -1,5 +1,5 @@
 #pragma once
-// ANARCHY-PU (SWIFT "anarchy-pu"; PHYSICS.md 2.4): Pressure-Energy SPH (2.3) with a per-particle
+// ANARCHY-PU (SWIFT "anarchy-pu"; docs/physics.md 2.4): Pressure-Energy SPH (2.3) with a per-particle
 // viscosity alpha driven by a simplified Cullen & Dehnen shock indicator (the time derivative of
 // div v over the particle's own step), the Balsara switch, and Price (2008) thermal diffusion with
 // its own switch alpha_D. The PU machinery (P-bar, grad-h factor, pressure force, kick, drift) is
@@ -22,7 +22,7 @@
 namespace arena {
 
 struct AnarchyPuPart : PressureEnergyPart {
-  // Persist across steps (PHYSICS.md 3.2, "must be kept"). alpha < 0 means "not yet initialised
+  // Persist across steps (docs/physics.md 3.2, "must be kept"). alpha < 0 means "not yet initialised
   // from the parameters" (init_from_ic has no access to them); prepare_force sets it on the first
   // evaluation.
   double alpha = -1;      // viscosity alpha_i
@@ -56,7 +56,7 @@ inline double kernel_gamma_for(const std::string& name) {
   throw InputError("Scheme.kernel '" + name + "' is not a known kernel (anarchy-pu)");
 }
 
-// The switch update of PHYSICS.md 2.4, steps 1-6, for a particle whose B, c, v_sig_grad and
+// The switch update of docs/physics.md 2.4, steps 1-6, for a particle whose B, c, v_sig_grad and
 // laplace_u are current. dt is the particle's current (ending) step, 0 on the first evaluation.
 template <class Part>
 void update_switches(Part& p, const Params& params, double dt) {
@@ -157,14 +157,14 @@ struct AnarchyPu : PressureEnergy {
       p.alpha = params.pu.viscosity.alpha;
       p.alpha_D = params.diffusion_alpha_initial;
     }
-    p.balsara = sph::balsara(p, 1.0);  // without alpha (PHYSICS.md 2.4)
+    p.balsara = sph::balsara(p, 1.0);  // without alpha (docs/physics.md 2.4)
     anarchy::update_switches(p, params, dt_current);
   }
 
   static void force_reset(Part& p) { pu::force_reset(p); }
 
   // One side of the symmetric force pair: PU pressure force, switched viscosity with the mean
-  // gradient-loop signal velocity, and thermal diffusion (PHYSICS.md 2.4, "Force loop").
+  // gradient-loop signal velocity, and thermal diffusion (docs/physics.md 2.4, "Force loop").
   static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
     const Vec3 v_ij = pi.v - pj.v;
     pu::pressure_force(pi, pj, pair, v_ij);

@@ -1,6 +1,6 @@
 #pragma once
 // Density-based SPH with the fixed Monaghan viscosity: DU (density-energy, SWIFT "minimal",
-// PHYSICS.md 2.1) and DA (density-entropy, SWIFT "gadget2", 2.2). The two differ only in the
+// docs/physics.md 2.1) and DA (density-entropy, SWIFT "gadget2", 2.2). The two differ only in the
 // thermal variable, so one template serves both, with a policy type per variable.
 #include <cmath>
 #include <string_view>
@@ -78,7 +78,7 @@ struct DensitySph {
   }
   static void density_finish(Part& p, const DensityContext& ctx) {
     sph::density_finish_common(p);
-    // Paper eq. 7 with HEAD's guards translated to it (PHYSICS.md 1.5).
+    // Paper eq. 7 with HEAD's guards translated to it (docs/physics.md 1.5).
     const double bracket = p.h / (3.0 * p.rho) * p.drho_dh;
     p.f_gradh = (ctx.at_h_max || bracket < -0.9999) ? 1.0 : 1.0 / (1.0 + bracket);
   }
@@ -99,7 +99,7 @@ struct DensitySph {
     p.v_sig = p.c;
   }
 
-  // One side of the symmetric force pair (PHYSICS.md 2.0-2.2).
+  // One side of the symmetric force pair (docs/physics.md 2.0-2.2).
   static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
     const Vec3 v_ij = pi.v - pj.v;
     const double P_over_rho2_i = pi.f_gradh * pi.P / (pi.rho * pi.rho);

@@ -1,5 +1,5 @@
 #pragma once
-// The smoothing-length solve of PHYSICS.md 1.4 (SWIFT runner_do_ghost), shared by every scheme:
+// The smoothing-length solve of docs/physics.md 1.4 (SWIFT runner_do_ghost), shared by every scheme:
 // Newton-Raphson on f(h) = h^3 n(h) - eta^3 with a bracket, the [h/2, 2h] clamp, bisection in
 // volume when Newton only swaps the bracket ends, the no-neighbour doubling and the h_max cap.
 #include <algorithm>

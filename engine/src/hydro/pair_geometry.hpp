@@ -7,7 +7,7 @@
 
 namespace arena {
 
-constexpr double hydro_gamma = 5.0 / 3.0;  // ideal gas everywhere (PHYSICS.md 1.1)
+constexpr double hydro_gamma = 5.0 / 3.0;  // ideal gas everywhere (docs/physics.md 1.1)
 
 // Gather pair i <- j with r_ij < H_i. dx = x_i - x_j (nearest image).
 struct DensityPair {
@@ -43,7 +43,7 @@ inline ForcePair force_pair_geometry(const Vec3& dx, double r2, double hi_inv, d
 struct DensityContext {
   double n;  // kernel-weighted number density incl. self
   double dn_dh;
-  bool at_h_max;  // h was capped at h_max: grad-h terms are switched off (PHYSICS.md 1.5)
+  bool at_h_max;  // h was capped at h_max: grad-h terms are switched off (docs/physics.md 1.5)
 };
 
 }  // namespace arena

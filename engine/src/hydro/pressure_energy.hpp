@@ -1,5 +1,5 @@
 #pragma once
-// Pressure-Energy SPH (Hopkins 2013; SWIFT "pressure-energy"; PHYSICS.md 2.3) with the fixed
+// Pressure-Energy SPH (Hopkins 2013; SWIFT "pressure-energy"; docs/physics.md 2.3) with the fixed
 // Monaghan viscosity and Balsara switch. The smoothed pressure P-bar drives the force, and the
 // "smoothed" sound speed c = sqrt(gamma P-bar / rho) (eq. 12, pitfall 6.1) drives v_sig and dt.
 #include <cmath>
@@ -14,14 +14,14 @@ namespace arena {
 struct PressureEnergyPart : sph::SphPart {
   double u = 0, u_full = 0, du_dt = 0;
   double dP_dh = 0;    // d P-bar / dh
-  double gradh_F = 0;  // F_i of PHYSICS.md 2.3: f_ij = 1 - F_i / (m_j u_j)
+  double gradh_F = 0;  // F_i of docs/physics.md 2.3: f_ij = 1 - F_i / (m_j u_j)
 };
 
 namespace pu {
 
 struct Params {
   sph::ViscosityParams viscosity;
-  bool u_change_timestep = true;  // SWIFT@2019 |0.1 u / du/dt| condition (PHYSICS.md 2.3)
+  bool u_change_timestep = true;  // SWIFT@2019 |0.1 u / du/dt| condition (docs/physics.md 2.3)
 };
 
 inline Params read_params(ParameterFile& file, double default_alpha, bool default_u_change) {
@@ -96,7 +96,7 @@ void kick(Part& p, double dt) {
 }
 
 // Drift: u from du/dt, rho and P-bar scaled geometrically (P-bar does not follow u between
-// density evaluations, PHYSICS.md 2.3).
+// density evaluations, docs/physics.md 2.3).
 template <class Part>
 void drift(Part& p, double dt) {
   p.v += (p.a_hydro + p.a_grav) * dt;

@@ -1,6 +1,6 @@
 #pragma once
-// The interface a hydro scheme implements; the engine owns every loop (ARCHITECTURE.md, "How a
-// scheme plugs in"). A scheme missing a piece fails to compile here, with the concept's name.
+// The interface a hydro scheme implements; the engine owns every loop. A scheme missing a piece
+// fails to compile here, with the concept's name.
 // Optional, detected by the engine: PairShare with receive_pair, ForceSource with force_source,
 // and force_batch (each pair of active particles evaluated once, a chunk of partners at a time;
 // sim/simulation_symmetric_force.hpp).

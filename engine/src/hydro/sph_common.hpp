@@ -1,6 +1,6 @@
 #pragma once
 // Pieces shared by the SPH schemes (DU, DA, PU, ANARCHY-PU): the particle core they extend, the
-// fixed Monaghan viscosity with the Balsara switch (PHYSICS.md 2.0), the density-loop velocity
+// fixed Monaghan viscosity with the Balsara switch (docs/physics.md 2.0), the density-loop velocity
 // estimates (1.5), the geometric drift of h and rho (3.2) and the thermal kick floor (3.3).
 #include <algorithm>
 #include <cmath>
@@ -44,7 +44,7 @@ inline void density_reset(SphPart& p) {
   p.curl_sum = {};
 }
 
-// Accumulates rho, d rho/dh, div v and curl v of i from a gather neighbour j (PHYSICS.md 1.5).
+// Accumulates rho, d rho/dh, div v and curl v of i from a gather neighbour j (docs/physics.md 1.5).
 inline void density_pair_common(SphPart& pi, const SphPart& pj, const DensityPair& pair) {
   pi.rho += pj.m * pair.Wi.w;
   pi.drho_dh += pj.m * pair.Wi.dw_dh;
@@ -67,14 +67,14 @@ inline void density_finish_common(SphPart& p) {
   p.curl_v = norm(p.curl_sum) * rho_inv;
 }
 
-// Balsara switch (PHYSICS.md 2.0): note + 1e-4 c/h, and h not H.
+// Balsara switch (docs/physics.md 2.0): note + 1e-4 c/h, and h not H.
 inline double balsara(const SphPart& p, double alpha) {
   const double abs_div = std::abs(p.div_v);
   const double denominator = abs_div + p.curl_v + 1e-4 * p.c / p.h;
   return denominator > 0 ? alpha * abs_div / denominator : 0.0;
 }
 
-// Viscous pair terms of PHYSICS.md 2.0 for i, given both particles' B and the pair.
+// Viscous pair terms of docs/physics.md 2.0 for i, given both particles' B and the pair.
 struct ViscousPair {
   double nu;     // >= 0
   double v_sig;  // c_i + c_j - beta mu_ij
@@ -97,14 +97,14 @@ inline double drift_h_and_density(SphPart& p, double dt) {
   return density_factor;
 }
 
-// Thermal kick floor of PHYSICS.md 3.3: the variable cannot fall by more than half in one kick,
+// Thermal kick floor of docs/physics.md 3.3: the variable cannot fall by more than half in one kick,
 // and never below zero (u_min = 0).
 inline void kick_thermal(double& full, double rate, double dt) {
   full = std::max(full + rate * dt, 0.5 * full);
   if (full < 0) full = 0;
 }
 
-// The SPH CFL condition C_CFL 2 H / v_sig (PHYSICS.md 2.0).
+// The SPH CFL condition C_CFL 2 H / v_sig (docs/physics.md 2.0).
 inline double cfl_timestep(const SphPart& p, double cfl, double kernel_gamma) {
   return p.v_sig > 0 ? cfl * 2.0 * kernel_gamma * p.h / p.v_sig : HUGE_VAL;
 }

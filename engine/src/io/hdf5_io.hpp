@@ -1,5 +1,5 @@
 #pragma once
-// HDF5 initial conditions and snapshots in SWIFT's layout (PHYSICS.md, docs/formats.md), so that
+// HDF5 initial conditions and snapshots in SWIFT's layout (docs/physics.md, docs/formats.md), so that
 // SWIFT's ICs run here and these snapshots open in swiftsimio and SWIFT users' h5py scripts.
 #include <cstdint>
 #include <map>

@@ -1,5 +1,5 @@
 #pragma once
-// SPH kernels in 3D, Dehnen & Aly (2012) table 1, as PHYSICS.md section 1.3 gives them.
+// SPH kernels in 3D, Dehnen & Aly (2012) table 1, as docs/physics.md section 1.3 gives them.
 // Convention: W(r, h) = C / H^3 w(q), q = r / H, H = gamma h is the compact support radius and h is
 // twice the kernel's per-axis standard deviation. Coefficients are data: constexpr on the type.
 #include <algorithm>
@@ -99,7 +99,7 @@ constexpr double self_value(double h_inv) {
   return K::norm * K::w0 * H_inv * H_inv * H_inv;
 }
 
-// Equivalent neighbour number N_ngb = (4 pi / 3) (gamma eta)^3 (PHYSICS.md 1.4).
+// Equivalent neighbour number N_ngb = (4 pi / 3) (gamma eta)^3 (docs/physics.md 1.4).
 template <Kernel K>
 constexpr double neighbour_number(double eta) {
   const double x = K::gamma * eta;

@@ -1,7 +1,7 @@
 #pragma once
 // Simulation<Scheme, Kernel>: the one set of loops every scheme runs through. It owns the
 // particles, the neighbour tree, the integer timeline and the outputs; a scheme only supplies
-// per-particle and per-pair functions (see hydro/scheme_concept.hpp). PHYSICS.md section 3 is
+// per-particle and per-pair functions (see hydro/scheme_concept.hpp). docs/physics.md section 3 is
 // the contract for the time integration.
 #include <omp.h>
 #include <spdlog/spdlog.h>
@@ -142,7 +142,7 @@ class Simulation {
   // Continues from a reader positioned after the header and the box (see run_typed).
   void restore(RestartReader& in);
 
-  // The t = 0 evaluation of PHYSICS.md 3.2: everyone in bin 0, densities, forces, first steps.
+  // The t = 0 evaluation of docs/physics.md 3.2: everyone in bin 0, densities, forces, first steps.
   void initialise() {
     ti_current_ = 0;
     rebuild_tree();
@@ -157,7 +157,7 @@ class Simulation {
     record_statistics(true);
   }
 
-  // One step of the KDK loop (PHYSICS.md 3.2).
+  // One step of the KDK loop (docs/physics.md 3.2).
   void step() {
     const IntegerTime ti_next = next_sync_time();
     write_due_outputs(ti_next);
@@ -438,7 +438,7 @@ class Simulation {
     list.keep(n);
   }
 
-  // ---- density and h (PHYSICS.md 1.4, 1.5) -------------------------------------------------
+  // ---- density and h (docs/physics.md 1.4, 1.5) -------------------------------------------------
   void density_stage() {
     choose_neighbour_source(1.0);
     const auto start = omp_get_wtime();
@@ -474,7 +474,7 @@ class Simulation {
           iterations += result.iterations;
           p.h = result.h;
           pairs += accumulate_density(p, list, {result.n, result.dn_dh, result.at_h_max});
-          // GIZMO (PHYSICS.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
+          // GIZMO (docs/physics.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
           // again with n multiplied by w_corr (w_corr is 1 at the first solve: reset at every kick).
           if constexpr (requires { S::reduce_w_corr(p); })
             while (S::reduce_w_corr(p)) {
@@ -685,7 +685,7 @@ class Simulation {
     }
   }
 
-  // ---- time steps, limiter, kicks (PHYSICS.md 3.1-3.5) ---------------------------------------
+  // ---- time steps, limiter, kicks (docs/physics.md 3.1-3.5) ---------------------------------------
   void finish_step() {
     const auto start = omp_get_wtime();
     const double tb = timeline_.time_base();
@@ -872,7 +872,7 @@ class Simulation {
     phase("kick_drift") += omp_get_wtime() - start;
   }
 
-  // ---- health checks (issue 8; PHYSICS.md pitfalls) ------------------------------------------
+  // ---- health checks (issue 8; docs/physics.md pitfalls) ------------------------------------------
   // Every active particle against every check; the first failing check is reported with the ids
   // of (up to 8 of) the particles that fail it.
   void check_health(const std::vector<std::uint32_t>& active);

@@ -1,5 +1,5 @@
 #pragma once
-// The integer timeline of PHYSICS.md 3.1 (SWIFT src/timeline.h): [t_begin, t_end] maps onto
+// The integer timeline of docs/physics.md 3.1 (SWIFT src/timeline.h): [t_begin, t_end] maps onto
 // 2^57 ticks; bin b >= 1 steps 2^(b+1) ticks; bin 0 is the zero step of the initial evaluation.
 // Who is active is decided on integers only, never by comparing floating-point times.
 #include <bit>

@@ -1,5 +1,5 @@
 #pragma once
-// GIZMO (SPH-ALE; Hopkins 2015) machinery shared by MFM and MFV (PHYSICS.md 2.5): the particle
+// GIZMO (SPH-ALE; Hopkins 2015) machinery shared by MFM and MFV (docs/physics.md 2.5): the particle
 // state, the run-time parameters, the density loop (volume, E matrix, condition number and w_corr)
 // and the gradient loop (matrix gradients with the SPH fallback, neighbour extrema for the cell
 // limiter). SWIFT@2019 src/hydro/GizmoMFM|GizmoMFV/hydro.h, hydro_gradients_gizmo.h.
@@ -67,7 +67,7 @@ inline bool invert(const Mat3& m, Mat3& inv) {
   return true;
 }
 
-// cond = (1/3) sqrt(|E|_F^2 |E^-1|_F^2) (PHYSICS.md 2.5); a singular E is +inf. Sets B = E^-1
+// cond = (1/3) sqrt(|E|_F^2 |E^-1|_F^2) (docs/physics.md 2.5); a singular E is +inf. Sets B = E^-1
 // (zero when singular, so that a stale singular B contributes no face area).
 inline double invert_with_condition(const Mat3& E, Mat3& B) {
   if (!invert(E, B)) return std::numeric_limits<double>::infinity();

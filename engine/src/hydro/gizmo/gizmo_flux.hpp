@@ -1,5 +1,5 @@
 #pragma once
-// The GIZMO force (flux) pair (PHYSICS.md 2.5 "Force (flux) loop", steps 1-7; SWIFT@2019
+// The GIZMO force (flux) pair (docs/physics.md 2.5 "Force (flux) loop", steps 1-7; SWIFT@2019
 // hydro_iact.h runner_iact_fluxes_common, hydro_gradients.h hydro_gradients_predict): signal
 // speed, h rate, effective face area, face position and velocity, reconstruction with the face
 // limiter, boost, Riemann flux, and the accumulation for particle i (one-sided: the engine calls

@@ -1,5 +1,5 @@
 #pragma once
-// GIZMO-MFM, meshless finite mass (PHYSICS.md 2.6; SWIFT "gizmo-mfm"): the face carries no mass,
+// GIZMO-MFM, meshless finite mass (docs/physics.md 2.6; SWIFT "gizmo-mfm"): the face carries no mass,
 // so m_i never changes; the flux is the middle-state flux of riemann_flux_mfm (PVRS p* with the
 // HLLC contact speed S*). Particles move with the fluid (v = p/m after each kick).
 #include <string_view>

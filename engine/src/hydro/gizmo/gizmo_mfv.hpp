@@ -1,5 +1,5 @@
 #pragma once
-// GIZMO-MFV, meshless finite volume (PHYSICS.md 2.7; SWIFT "gizmo-mfv"): the face moves with the
+// GIZMO-MFV, meshless finite volume (docs/physics.md 2.7; SWIFT "gizmo-mfv"): the face moves with the
 // kernel-weighted mean particle velocity and mass crosses it; the flux is the full HLLC flux of
 // riemann_flux_mfv (Toro eq. 10.39, or SWIFT@2019's variant with Gizmo.hllc_variant: swift2019).
 #include <string_view>

@@ -1,6 +1,6 @@
 #pragma once
 // GizmoScheme<Policy>: the scheme interface (hydro/scheme_concept.hpp) shared by GIZMO-MFM and
-// GIZMO-MFV (PHYSICS.md 2.5-2.7, 3.2-3.4). Policy (gizmo_mfm.hpp, gizmo_mfv.hpp) supplies the name,
+// GIZMO-MFV (docs/physics.md 2.5-2.7, 3.2-3.4). Policy (gizmo_mfm.hpp, gizmo_mfv.hpp) supplies the name,
 // the Riemann flux and whether mass flows.
 //
 // Time integration (normative, SWIFT@2019): the force loop leaves flux RATES dQ/dt; each half-kick
@@ -116,7 +116,7 @@ struct GizmoScheme {
     return v_max > 0 ? cfl * R / v_max : HUGE_VAL;
   }
 
-  // Half-kick (PHYSICS.md 2.5 "Kick"): gravity with the mass before the flux update, then the
+  // Half-kick (docs/physics.md 2.5 "Kick"): gravity with the mass before the flux update, then the
   // fluxes, the energy floor and the rescue; v_full = p/m; w_corr = 1.
   static void kick(Part& p, double dt) {
     p.momentum += (p.m * dt) * p.a_grav;
@@ -166,7 +166,7 @@ struct GizmoScheme {
   }
 
   static double internal_energy(const Part& p) { return p.m > 0 ? p.energy / p.m : 0.0; }
-  // The state the rescue leaves (PHYSICS.md 2.5: zero m or E makes the particle vacuum): legal,
+  // The state the rescue leaves (docs/physics.md 2.5: zero m or E makes the particle vacuum): legal,
   // so the health checks count it instead of failing on its zero mass and density.
   static bool is_vacuum(const Part& p) { return p.m == 0 && p.energy == 0; }
   static double pressure(const Part& p) { return p.P; }

@@ -1,5 +1,5 @@
 #pragma once
-// Shared types and helpers of the GIZMO (SPH-ALE) Riemann solvers (PHYSICS.md §2.5-2.7).
+// Shared types and helpers of the GIZMO (SPH-ALE) Riemann solvers (docs/physics.md §2.5-2.7).
 //
 // Conventions used by every solver in riemann_*.hpp:
 // - A RiemannState is a primitive state W = (rho, w, P). The velocity is given in the FACE frame,

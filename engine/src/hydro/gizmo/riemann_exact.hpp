@@ -1,6 +1,6 @@
 #pragma once
 // Exact Riemann solver for the 1D Euler equations of an ideal gas (Toro, "Riemann Solvers and
-// Numerical Methods for Fluid Dynamics", ch. 4; PHYSICS.md §5.5), with vacuum (Toro ch. 4.6).
+// Numerical Methods for Fluid Dynamics", ch. 4; docs/physics.md §5.5), with vacuum (Toro ch. 4.6).
 // Used by the tests (reference Godunov flux) and by the analysis (Sod exact solution).
 //
 //   ExactRiemannSolver rs({rhoL, uL, PL}, {rhoR, uR, PR}, gamma);

@@ -1,5 +1,5 @@
 #pragma once
-// HLLC-family Riemann solvers of the GIZMO schemes (PHYSICS.md §2.6, §2.7; SWIFT
+// HLLC-family Riemann solvers of the GIZMO schemes (docs/physics.md §2.6, §2.7; SWIFT
 // src/riemann/riemann_hllc.h):
 // - riemann_flux_mfm: the MFM middle-state flux (F_m = 0, F_p = p* n, F_E = p* (S* + v_f.n)),
 //   with the PVRS pressure p* and the HLLC contact speed S*.

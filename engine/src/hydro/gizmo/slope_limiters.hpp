@@ -1,5 +1,5 @@
 #pragma once
-// The GIZMO slope limiters (PHYSICS.md 2.5): the cell-wide limiter of SWIFT
+// The GIZMO slope limiters (docs/physics.md 2.5): the cell-wide limiter of SWIFT
 // hydro_slope_limiters_cell.h and the pair-wise face limiter of hydro_slope_limiters_face.h.
 #include <algorithm>
 #include <cfloat>
