@@ -17,6 +17,7 @@ from .grid import make_grid
 from .hdf5_ic import write_ic
 from .params import build_params, check_scheme_kernel, write_params
 from .quality import glass_quality
+from .tiled_glass import tile_glass_file
 
 
 class _Parser(argparse.ArgumentParser):
@@ -78,6 +79,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("glass-extract", help="glass file from a relaxed snapshot")
     p.add_argument("--snapshot", required=True)
+    p.add_argument("--out", required=True)
+
+    p = sub.add_parser("glass-tile", help="(kM)^3 glass from k^3 copies of a periodic M^3 glass")
+    p.add_argument("--glass", required=True, help="relaxed periodic M^3 glass")
+    p.add_argument("--copies", type=_positive_int, required=True, help="k: copies per axis")
+    p.add_argument("--n", type=_positive_int, help="expected k*M (checked)")
     p.add_argument("--out", required=True)
 
     p = sub.add_parser("glass-quality", help="JSON: SPH density scatter, residual kinetic energy")
@@ -152,6 +159,8 @@ def run(args: argparse.Namespace) -> None:
         write_params(args.out_params, params, f"glass relaxation ({args.mode}) of {args.grid}")
     elif cmd == "glass-extract":
         write_ic(args.out, glass.extract_glass(args.snapshot))
+    elif cmd == "glass-tile":
+        write_ic(args.out, tile_glass_file(args.glass, args.copies, args.n))
     elif cmd == "glass-quality":
         print(json.dumps(glass_quality(args.glass, args.kernel), indent=1))
     elif cmd == "sedov":

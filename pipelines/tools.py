@@ -4,7 +4,7 @@ They glue the stages together and keep failure handling out of shell one-liners:
 
 - ``engine-stamp``: write the engine version stamp (only if its text changed).
 - ``run-engine``: ``arena run`` into a run directory, on CPUs no concurrent run uses
-  (``core_slots.py``); a numerical failure (exit 2) or a crash still leaves a
+  (``core_slots.py``), recording its CPU seconds in ``engine_cpu.json``; a numerical failure (exit 2) or a crash still leaves a
   ``run_summary.json`` (status "failed") and exits 0, so the report can show it.
 - ``final-snapshot``: print the path of a run's last snapshot.
 - ``score``: ``analysis score`` for a good run, a "failed" record for a failed one, plus the
@@ -22,6 +22,7 @@ import argparse
 import hashlib
 import json
 import os
+import resource
 import subprocess
 import sys
 from pathlib import Path
@@ -31,6 +32,7 @@ from core_slots import CoreSlots
 
 PYTHON = "/usr/bin/python3"
 ROOT = Path(__file__).resolve().parent.parent
+ENGINE_CPU_FILE = "engine_cpu.json"  # written by run-engine next to run_summary.json
 
 
 def _write_atomic(path: str | Path, text: str) -> None:
@@ -85,9 +87,18 @@ def cmd_run_engine(args: argparse.Namespace) -> int:
     with (slots := CoreSlots(args.threads)) as cpus:
         note = " (fewer CPUs than threads: shared)" if slots.shared else ""
         print(f"run-engine: on CPUs {','.join(map(str, cpus))}{note}", flush=True)
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run(cmd, preexec_fn=lambda: os.sched_setaffinity(0, cpus))
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
     summary = run_dir / "run_summary.json"
     print(f"run-engine: exit code {proc.returncode}", flush=True)
+    # The engine's CPU seconds (user + system): on a shared, loaded machine its wall time says
+    # little, its core-seconds are what the cost model calibrates on (pipelines/cost_model.py).
+    _write_atomic(run_dir / ENGINE_CPU_FILE, json.dumps({
+        "user_seconds": after.ru_utime - before.ru_utime,
+        "system_seconds": after.ru_stime - before.ru_stime,
+        "threads": args.threads, "exit_code": proc.returncode,
+        "load_average": list(os.getloadavg())}, indent=2) + "\n")
     if proc.returncode == 0:
         return 0
     if proc.returncode == 1 or args.strict:
