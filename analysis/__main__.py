@@ -2,7 +2,7 @@
 
 Sub-commands:
   score               score one run -> one JSON record
-  collect-scores      JSON records -> long scores CSV
+  collect-scores      JSON records -> the study's scores CSV (one row per run)
   evrard-reference    compute the 1D Evrard reference profile
   plot-profile        profile figure, one panel per snapshot (paper Figs. 2, 4, 6, 9)
   plot-glass-energy   kinetic energy of glass runs (paper Fig. 1)
@@ -19,6 +19,7 @@ import argparse
 import sys
 
 from analysis import __version__
+from toolbox.cli import OneLineParser, positive_float
 
 
 def _collect_add(parser: argparse.ArgumentParser) -> None:
@@ -27,17 +28,17 @@ def _collect_add(parser: argparse.ArgumentParser) -> None:
 
 
 def _collect_run(args: argparse.Namespace) -> int:
-    from analysis.records import load_rows, write_scores_csv
+    from analysis.records import load_records, write_scores_csv
 
-    rows = load_rows(args.records)
-    write_scores_csv(args.out, rows)
-    print(f"collect-scores: {len(rows)} rows -> {args.out}")
+    records = load_records(args.records)
+    write_scores_csv(args.out, records)
+    print(f"collect-scores: {len(records)} runs -> {args.out}")
     return 0
 
 
 def _exact_add(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--time-sedov", type=float, default=0.05)
-    parser.add_argument("--time-sod", type=float, default=0.2)
+    parser.add_argument("--time-sedov", type=positive_float, default=0.05)
+    parser.add_argument("--time-sod", type=positive_float, default=0.2)
 
 
 def _exact_run(args: argparse.Namespace) -> int:
@@ -64,10 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
     from analysis.exact import evrard
     from analysis.plots import convergence, glass_energy, profile
 
-    parser = argparse.ArgumentParser(prog="python3 -m analysis", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(prog="python3 -m analysis", description=__doc__,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"analysis {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     commands = [
         ("score", [], "score one run", score.add_arguments, score.run_cli),
         ("collect-scores", [], "records -> scores CSV", _collect_add, _collect_run),
@@ -91,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Parse the arguments and run the sub-command; exit code 1 on bad input."""
+    """Parse the arguments and run the sub-command; exit code 1 on bad input (usage errors too)."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))

@@ -23,10 +23,8 @@ and runtime against the scanned value.
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime as _dt
 import html
-import io
 import json
 import math
 import os
@@ -40,86 +38,12 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from analysis.atomic import atomic_path, write_text
+from analysis.records import (BASE, REGIONS, TEST_ORDER, load_records, regions_of,
+                              value_key, write_scores_csv)
+from toolbox.atomic import atomic_path, write_text
+from toolbox.engine import scheme_rank
 
-TEST_ORDER = ("sedov", "gresho", "sod", "evrard")
-#: Scored regions per test, in display order (analysis/norms.py).
-REGIONS = {"sedov": ["shell"], "gresho": ["annulus"], "evrard": ["shell"],
-           "sod": ["rarefaction", "contact", "shock", "tube"]}
 QUANTITY = {"sedov": "P", "gresho": "v_phi", "evrard": "P", "sod": "P"}
-SCHEME_ORDER = ("du", "da", "pu", "anarchy-pu", "gizmo-mfm", "gizmo-mfv")
-BASE = "base"
-
-CSV_COLUMNS = ["label", "test", "scheme", "kernel", "n", "variant", "scan_parameter",
-               "scan_value", "status", "reason", "num_particles", "threads", "wall_seconds",
-               "steps", "particle_updates"]
-
-
-# ----------------------------------------------------------------------------- records
-def load_records(paths: Iterable[str | os.PathLike[str]]) -> list[dict[str, Any]]:
-    """Score records from JSON files (one record or a list per file), in a stable order.
-
-    Each record gets ``label`` (if missing), ``variant`` (default "base") and ``status``
-    (default "ok" when it has L1 values, else "failed").
-    """
-    records: list[dict[str, Any]] = []
-    for path in paths:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-        for rec in data if isinstance(data, list) else [data]:
-            rec = dict(rec)
-            rec.setdefault("variant", BASE)
-            rec["variant"] = rec["variant"] or BASE
-            l1 = rec.get("l1") or {}
-            rec["l1"] = {k: (None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v))
-                         for k, v in l1.items()}
-            if not rec.get("status"):
-                rec["status"] = "ok" if any(v is not None for v in rec["l1"].values()) else "failed"
-            if not rec.get("label"):
-                label = f"{rec.get('test')}/{rec.get('scheme')}/{rec.get('kernel')}/n{rec.get('n')}"
-                rec["label"] = label if rec["variant"] == BASE else f"{label}/{rec['variant']}"
-            records.append(rec)
-    records.sort(key=_record_key)
-    return records
-
-
-def _scheme_rank(scheme: str) -> int:
-    return SCHEME_ORDER.index(scheme) if scheme in SCHEME_ORDER else len(SCHEME_ORDER)
-
-
-def _record_key(rec: dict[str, Any]) -> tuple:
-    test = str(rec.get("test"))
-    return (TEST_ORDER.index(test) if test in TEST_ORDER else 9, test,
-            rec.get("variant") != BASE, str(rec.get("scan_parameter") or ""),
-            _scheme_rank(str(rec.get("scheme"))), str(rec.get("scheme")), str(rec.get("kernel")),
-            int(rec.get("n") or 0), _value_key(rec.get("scan_value")))
-
-
-def _value_key(value: Any) -> tuple:
-    try:
-        return (0, float(value), "")
-    except (TypeError, ValueError):
-        return (1, 0.0, str(value or ""))
-
-
-def regions_of(records: list[dict[str, Any]]) -> list[str]:
-    """Every region present in ``records``, in the display order of REGIONS."""
-    known = [r for t in TEST_ORDER for r in REGIONS[t]]
-    present = {k for rec in records for k in (rec.get("l1") or {})}
-    order = list(dict.fromkeys(known))
-    return [r for r in order if r in present] + sorted(present - set(order))
-
-
-def write_scores_csv(path: str | os.PathLike[str], records: list[dict[str, Any]]) -> None:
-    """One row per run: CSV_COLUMNS then ``l1_<region>`` for every region present."""
-    regions = regions_of(records)
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(CSV_COLUMNS + [f"l1_{r}" for r in regions])
-    for rec in records:
-        row = ["" if rec.get(c) is None else rec.get(c) for c in CSV_COLUMNS]
-        row += ["" if rec["l1"].get(r) is None else repr(rec["l1"][r]) for r in regions]
-        writer.writerow(row)
-    write_text(path, buffer.getvalue())
 
 
 # ----------------------------------------------------------------------------- fits, summaries
@@ -267,8 +191,8 @@ def scan_figure(records: list[dict[str, Any]], parameter: str, test: str, prefix
     groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
     for rec in records:
         groups[(rec["scheme"], rec["kernel"], int(rec["n"]))].append(rec)
-    for k, ((scheme, kernel, n), recs) in enumerate(sorted(groups.items(), key=lambda x: (_scheme_rank(x[0][0]), x[0]))):
-        recs = sorted(recs, key=lambda r: _value_key(r.get("scan_value")))
+    for k, ((scheme, kernel, n), recs) in enumerate(sorted(groups.items(), key=lambda x: (scheme_rank(x[0][0]), x[0]))):
+        recs = sorted(recs, key=lambda r: value_key(r.get("scan_value")))
         colour = style.scheme_colour(scheme, k)
         label = f"{style.scheme_label(scheme)}, N={n}" + (f", {kernel}" if len({g[1] for g in groups}) > 1 else "")
         x = [float(r["scan_value"]) for r in recs]
@@ -563,7 +487,7 @@ def _glass_rows(summaries: list[str], qualities: list[str]) -> list[dict[str, An
         row.update({k: quality.get(key, {}).get(k) for k in
                     ("density_rel_scatter", "v_rms_over_sound_speed", "lattice_order")})
         rows.append(row)
-    rows.sort(key=lambda r: (_scheme_rank(r["scheme"]), r["scheme"], r["kernel"], r["n"]))
+    rows.sort(key=lambda r: (scheme_rank(r["scheme"]), r["scheme"], r["kernel"], r["n"]))
     return rows
 
 

@@ -14,10 +14,11 @@ import sys
 from typing import Any
 
 from analysis import __version__
-from analysis.atomic import write_json
 from analysis.exact.evrard import read_reference
 from analysis.norms import TESTS, compare, region_norms
 from analysis.snapshot import Snapshot, load_run_summary, load_snapshot
+from toolbox.atomic import write_json
+from toolbox.cli import positive_int
 
 
 def resolution_label(test: str, num_particles: int) -> int:
@@ -88,7 +89,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--snapshot", required=True, help="final snapshot (HDF5)")
     parser.add_argument("--summary", help="run_summary.json of the run")
     parser.add_argument("--reference", help="Evrard reference file (required for evrard)")
-    parser.add_argument("--n", type=int, help="resolution label (default: from particle count)")
+    parser.add_argument("--n", type=positive_int, help="resolution label (default: from particle count)")
     parser.add_argument("--sod-variant", choices=("exact", "script"), default="exact",
                         help="Sod solution: exact Toro (default) or the paper script's")
     parser.add_argument("--gresho-radius", choices=("cylindrical", "spherical"),

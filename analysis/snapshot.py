@@ -193,7 +193,7 @@ def write_snapshot(
 
     The file is written under a temporary name and renamed.
     """
-    from analysis.atomic import atomic_path
+    from toolbox.atomic import atomic_path
 
     n = len(masses)
     if internal_energies is None:

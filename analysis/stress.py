@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from analysis.atomic import write_json
+from toolbox.atomic import write_json
 from analysis.snapshot import GAMMA, Snapshot, load_run_summary, load_snapshot
 
 OUTCOMES = ("ran", "wrong answer", "failed check", "timeout")

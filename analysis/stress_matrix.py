@@ -16,10 +16,10 @@ import math
 from pathlib import Path
 from typing import Any, Iterable
 
-from analysis.atomic import write_text
 from analysis.stress import OUTCOMES
+from toolbox.atomic import write_text
+from toolbox.engine import scheme_rank
 
-SCHEME_ORDER = ("du", "da", "pu", "anarchy-pu", "gizmo-mfm", "gizmo-mfv")
 SCENE_ORDER = ("sedov-hard", "noh", "sod-hard", "blast2", "gresho-long", "noisy-glass",
                "kh-supersonic", "cold-collapse")
 COLOURS = {"ran": "#cfeccf", "wrong answer": "#ffe2a8", "failed check": "#f7b7b7",
@@ -31,13 +31,13 @@ CSV_COLUMNS = ["scene", "scheme", "kernel", "outcome", "time_reached", "time_end
 
 def load_stress_records(paths: Iterable[str | Path]) -> list[dict[str, Any]]:
     """Records in matrix order: scenes as in SCENE_ORDER (others in the order given), then
-    schemes as in SCHEME_ORDER, then kernels."""
+    schemes in `arena list` order, then kernels."""
     records = [json.loads(Path(p).read_text(encoding="utf-8")) for p in paths]
     first = {}
     for i, r in enumerate(records):
         first.setdefault(r["scene"], i)
     return sorted(records, key=lambda r: (_rank(SCENE_ORDER, r["scene"]), first[r["scene"]],
-                                          _rank(SCHEME_ORDER, r["scheme"]), r["scheme"], r["kernel"]))
+                                          scheme_rank(r["scheme"]), r["scheme"], r["kernel"]))
 
 
 def _rank(order: tuple[str, ...], item: str) -> int:
@@ -51,7 +51,7 @@ def scenes_of(records: list[dict[str, Any]]) -> list[str]:
 
 def rows_of(records: list[dict[str, Any]]) -> list[tuple[str, str]]:
     return sorted({(r["scheme"], r["kernel"]) for r in records},
-                  key=lambda x: (_rank(SCHEME_ORDER, x[0]), x[0], x[1]))
+                  key=lambda x: (scheme_rank(x[0]), x[0], x[1]))
 
 
 def _g(value: Any, digits: int = 2) -> str:
@@ -100,7 +100,7 @@ def matrix_figure(records: list[dict[str, Any]], prefix: str | Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch, Rectangle
 
-    from analysis.atomic import save_figure
+    from toolbox.atomic import save_figure
 
     scenes, rows = scenes_of(records), rows_of(records)
     by_key = {(r["scheme"], r["kernel"], r["scene"]): r for r in records}

@@ -16,9 +16,6 @@ DEFAULT_ETA: float = 1.2348
 #: Default CFL number of every test (docs/physics.md 2.0).
 DEFAULT_CFL: float = 0.1
 
-#: Scheme names accepted by the engine's ``Scheme.name`` (docs/physics.md 2).
-SCHEMES: tuple[str, ...] = ("du", "da", "pu", "anarchy-pu", "gizmo-mfm", "gizmo-mfv")
-
 #: Kernel names accepted by the engine's ``Scheme.kernel`` (docs/physics.md 1.3).
 KERNELS: tuple[str, ...] = ("cubic-spline", "quintic-spline", "wendland-c2")
 

@@ -9,30 +9,17 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
-from typing import NoReturn
 
-from . import DEFAULT_ETA, KERNELS, SCHEMES, ICError, __version__
+from toolbox.cli import OneLineParser, non_negative_float, positive_float, positive_int
+from toolbox.engine import schemes
+
+from . import DEFAULT_ETA, KERNELS, ICError, __version__
 from . import evrard, glass, gresho, sedov, sod, stress_cli
 from .grid import make_grid
 from .hdf5_ic import write_ic
 from .params import build_params, check_scheme_kernel, write_params
 from .quality import glass_quality
 from .tiled_glass import tile_glass_file
-
-
-class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors are one line and exit status 1."""
-
-    def error(self, message: str) -> NoReturn:
-        sys.stderr.write(f"ics: error: {message}\n")
-        raise SystemExit(1)
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
 
 
 def _add_engine_options(p: argparse.ArgumentParser, out_ic: bool = True,
@@ -42,10 +29,10 @@ def _add_engine_options(p: argparse.ArgumentParser, out_ic: bool = True,
         p.add_argument("--out-ic", required=True, help="HDF5 IC file to write")
     p.add_argument("--out-params", required=params_required,
                    help="engine parameter file (YAML) to write")
-    p.add_argument("--scheme", default="pu", choices=SCHEMES, help="Scheme.name (default pu)")
+    p.add_argument("--scheme", default="pu", choices=schemes(), help="Scheme.name (default pu)")
     p.add_argument("--kernel", default="wendland-c2", choices=KERNELS,
                    help="Scheme.kernel (default wendland-c2)")
-    p.add_argument("--eta", type=float, default=DEFAULT_ETA, help="SPH.resolution_eta (default 1.2348)")
+    p.add_argument("--eta", type=positive_float, default=DEFAULT_ETA, help="SPH.resolution_eta (default 1.2348)")
     p.add_argument("--output-dir", default="out",
                    help="Snapshots.output_dir, written verbatim; a relative one is relative to "
                         "the parameter file's directory (default out)")
@@ -53,13 +40,13 @@ def _add_engine_options(p: argparse.ArgumentParser, out_ic: bool = True,
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with one sub-parser per product."""
-    parser = _Parser(prog="ics", description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog="ics", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"ics {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
-    p = sub.add_parser("grid", help="jittered N^3 lattice to relax into a glass (PHYSICS 5.1)")
-    p.add_argument("--n", type=_positive_int, required=True, help="particles per side")
-    p.add_argument("--jitter", type=float, default=1e-3, help="displacement / dx per axis (1e-3)")
+    p = sub.add_parser("grid", help="jittered N^3 lattice to relax into a glass (docs/physics.md 5.1)")
+    p.add_argument("--n", type=positive_int, required=True, help="particles per side")
+    p.add_argument("--jitter", type=non_negative_float, default=1e-3, help="displacement / dx per axis (1e-3)")
     p.add_argument("--seed", type=int, default=0, help="RNG seed of the jitter (0)")
     _add_engine_options(p, params_required=False)
 
@@ -83,43 +70,43 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("glass-tile", help="(kM)^3 glass from k^3 copies of a periodic M^3 glass")
     p.add_argument("--glass", required=True, help="relaxed periodic M^3 glass")
-    p.add_argument("--copies", type=_positive_int, required=True, help="k: copies per axis")
-    p.add_argument("--n", type=_positive_int, help="expected k*M (checked)")
+    p.add_argument("--copies", type=positive_int, required=True, help="k: copies per axis")
+    p.add_argument("--n", type=positive_int, help="expected k*M (checked)")
     p.add_argument("--out", required=True)
 
     p = sub.add_parser("glass-quality", help="JSON: SPH density scatter, residual kinetic energy")
     p.add_argument("--glass", required=True)
     p.add_argument("--kernel", default="wendland-c2", help="kernel of the density (wendland-c2)")
 
-    p = sub.add_parser("sedov", help="Sedov-Taylor blast (PHYSICS 5.2)")
+    p = sub.add_parser("sedov", help="Sedov-Taylor blast (docs/physics.md 5.2)")
     p.add_argument("--glass", required=True, help="N^3 glass in the unit box")
-    p.add_argument("--n", type=_positive_int, required=True)
-    p.add_argument("--energy", type=float, default=sedov.E0, help="blast energy E0 (1)")
-    p.add_argument("--p0", type=float, default=sedov.P0, help="background pressure (1e-6)")
-    p.add_argument("--t-end", type=float, default=sedov.T_END, help="end time (0.05)")
+    p.add_argument("--n", type=positive_int, required=True)
+    p.add_argument("--energy", type=positive_float, default=sedov.E0, help="blast energy E0 (1)")
+    p.add_argument("--p0", type=positive_float, default=sedov.P0, help="background pressure (1e-6)")
+    p.add_argument("--t-end", type=positive_float, default=sedov.T_END, help="end time (0.05)")
     _add_engine_options(p)
 
-    p = sub.add_parser("gresho", help="Gresho-Chan vortex (PHYSICS 5.3)")
+    p = sub.add_parser("gresho", help="Gresho-Chan vortex (docs/physics.md 5.3)")
     p.add_argument("--glass", required=True, help="N^3 glass in the unit box")
-    p.add_argument("--n", type=_positive_int, required=True)
+    p.add_argument("--n", type=positive_int, required=True)
     _add_engine_options(p)
 
-    p = sub.add_parser("sod", help="Sod shock tube, resolution label N (PHYSICS 5.5)")
+    p = sub.add_parser("sod", help="Sod shock tube, resolution label N (docs/physics.md 5.5)")
     p.add_argument("--glass-high", required=True, help="(2N)^3 glass (left)")
     p.add_argument("--glass-low", required=True, help="N^3 glass (right)")
-    p.add_argument("--n", type=_positive_int, required=True)
+    p.add_argument("--n", type=positive_int, required=True)
     p.add_argument("--zero-velocities", action="store_true",
                    help="v = 0 (SWIFT's example) instead of glass velocities / 2")
-    p.add_argument("--p-left", type=float, default=sod.P_L, help="left pressure (1)")
-    p.add_argument("--p-right", type=float, default=sod.P_R, help="right pressure (0.1)")
-    p.add_argument("--t-end", type=float, default=sod.T_END, help="end time (0.2)")
+    p.add_argument("--p-left", type=positive_float, default=sod.P_L, help="left pressure (1)")
+    p.add_argument("--p-right", type=positive_float, default=sod.P_R, help="right pressure (0.1)")
+    p.add_argument("--t-end", type=positive_float, default=sod.T_END, help="end time (0.2)")
     _add_engine_options(p)
 
-    p = sub.add_parser("evrard", help="Evrard collapse (PHYSICS 5.4)")
-    p.add_argument("--n", type=_positive_int, required=True, help="N = n^3 particles")
+    p = sub.add_parser("evrard", help="Evrard collapse (docs/physics.md 5.4)")
+    p.add_argument("--n", type=positive_int, required=True, help="N = n^3 particles")
     p.add_argument("--seed", type=int, default=evrard.DEFAULT_SEED)
     _add_engine_options(p)
-    stress_cli.add_parsers(sub, _add_engine_options, _positive_int)
+    stress_cli.add_parsers(sub, _add_engine_options)
     return parser
 
 

@@ -12,7 +12,7 @@ import h5py
 import numpy as np
 
 from . import ICError
-from .atomic import atomic_path
+from toolbox.atomic import atomic_path
 
 
 @dataclasses.dataclass

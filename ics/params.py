@@ -1,59 +1,48 @@
 """Writer of engine parameter files (YAML, SWIFT-like sections; docs/formats.md).
 
-The YAML is emitted by hand (no dependency): sections in block style, one ``key: value``
-per line, lists in flow style, strings double-quoted, floats always with a decimal point
-(so both yaml-cpp and PyYAML read them as numbers).
+Written with PyYAML (Debian's python3-yaml); yaml-cpp in the engine and PyYAML read every value
+back as written.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Sequence
 from typing import Any
 
-from . import DEFAULT_CFL, DEFAULT_ETA, KERNELS, SCHEMES, ICError, __version__
-from .atomic import write_text_atomic
+import yaml
+
+from toolbox.atomic import write_text
+from toolbox.engine import schemes
+
+from . import DEFAULT_CFL, DEFAULT_ETA, KERNELS, ICError, __version__
 
 Params = dict[str, dict[str, Any]]
 
 
-def _scalar(value: Any) -> str:
-    """Format one YAML scalar or flow list."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
+def _plain(value: Any) -> Any:
+    """``value`` as the plain Python type PyYAML's safe dumper writes (numpy scalars are floats
+    and ints subclasses or not; a non-finite number is an error, not ``.inf`` in the file)."""
+    if isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, (int, float)) or hasattr(value, "dtype"):
+        number = value.item() if hasattr(value, "item") else value
+        if isinstance(number, float) and not math.isfinite(number):
             raise ICError(f"non-finite parameter value {value}")
-        text = repr(value)
-        if "e" in text:
-            mantissa, exponent = text.split("e")
-            if "." not in mantissa:
-                mantissa += ".0"
-            if exponent[0] not in "+-":
-                exponent = "+" + exponent
-            text = f"{mantissa}e{exponent}"
-        elif "." not in text:
-            text += ".0"
-        return text
-    if isinstance(value, str):
-        return json.dumps(value)
+        return number
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_scalar(v) for v in value) + "]"
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
     raise ICError(f"cannot write parameter value {value!r}")
 
 
 def to_yaml(params: Params, comment: str = "") -> str:
-    """Return the YAML text of ``params`` (section -> key -> value)."""
-    lines = [f"# {line}" for line in comment.splitlines()]
-    for section, keys in params.items():
-        lines.append(f"{section}:")
-        for key, value in keys.items():
-            lines.append(f"  {key}: {_scalar(value)}")
-        lines.append("")
-    return "\n".join(lines)
+    """Return the YAML text of ``params`` (section -> key -> value): sections in block style,
+    lists of numbers in flow style, floats always with a decimal point or exponent (PyYAML
+    writes ``repr``, so every float reads back exactly)."""
+    header = "".join(f"# {line}\n" for line in comment.splitlines())
+    return header + yaml.safe_dump(_plain(params), sort_keys=False, default_flow_style=None, width=1000)
 
 
 def relative_to_params(target: str | os.PathLike[str], params_path: str | os.PathLike[str]) -> str:
@@ -64,8 +53,8 @@ def relative_to_params(target: str | os.PathLike[str], params_path: str | os.Pat
 
 def check_scheme_kernel(scheme: str, kernel: str) -> None:
     """Raise ICError unless the scheme and kernel names are known to the engine."""
-    if scheme not in SCHEMES:
-        raise ICError(f"unknown scheme {scheme!r} (one of {', '.join(SCHEMES)})")
+    if scheme not in schemes():
+        raise ICError(f"unknown scheme {scheme!r} (one of {', '.join(schemes())})")
     if kernel not in KERNELS:
         raise ICError(f"unknown kernel {kernel!r} (one of {', '.join(KERNELS)})")
 
@@ -130,4 +119,4 @@ def build_params(
 def write_params(path: str | os.PathLike[str], params: Params, what: str) -> None:
     """Write ``params`` as YAML to ``path`` atomically; ``what`` goes into the header comment."""
     comment = f"SPH Arena parameter file written by ics {__version__}: {what}"
-    write_text_atomic(path, to_yaml(params, comment))
+    write_text(path, to_yaml(params, comment))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
+from toolbox.cli import non_negative_float, positive_float, positive_int
+
 from . import blast2, cold_collapse, kh, noh, noisy_glass
 from .hdf5_ic import write_ic
 from .params import write_params
@@ -12,21 +14,20 @@ from .params import write_params
 COMMANDS = ("noh", "blast2", "kh", "noisy-glass", "cold-collapse")
 
 
-def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable,
-                positive_int: Callable) -> None:
+def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable) -> None:
     p = sub.add_parser("noh", help="3D Noh implosion, open box (stress suite)")
     p.add_argument("--n", type=positive_int, required=True, help="lattice cells over the diameter")
-    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--jitter", type=non_negative_float, default=0.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=float, default=noh.T_END)
+    p.add_argument("--t-end", type=positive_float, default=noh.T_END)
     add_engine_options(p)
 
     p = sub.add_parser("blast2", help="Woodward-Colella interacting blasts, mirrored periodic tube")
     p.add_argument("--n", type=positive_int, required=True, help="lattice cells per unit length")
     p.add_argument("--n-cross", type=positive_int, default=6, help="cells across the tube (6)")
-    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--jitter", type=non_negative_float, default=0.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=float, default=blast2.T_END)
+    p.add_argument("--t-end", type=positive_float, default=blast2.T_END)
     add_engine_options(p)
 
     p = sub.add_parser("kh", help="supersonic Kelvin-Helmholtz shear layer (periodic slab)")
@@ -34,9 +35,9 @@ def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable,
     p.add_argument("--layers", type=positive_int, default=4, help="cells in z (4)")
     p.add_argument("--mach", type=float, default=1.5, help="shear velocity jump / sound speed")
     p.add_argument("--amplitude", type=float, default=0.05, help="seed v_y / velocity jump")
-    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--jitter", type=non_negative_float, default=0.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=float, default=kh.T_END)
+    p.add_argument("--t-end", type=positive_float, default=kh.T_END)
     add_engine_options(p)
 
     p = sub.add_parser("noisy-glass", help="uniform gas at rest on a glass with position noise")
@@ -44,15 +45,15 @@ def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable,
     p.add_argument("--n", type=positive_int, required=True)
     p.add_argument("--noise", type=float, default=0.1, help="max displacement / dx per axis (0.1)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=float, default=noisy_glass.T_END)
+    p.add_argument("--t-end", type=positive_float, default=noisy_glass.T_END)
     add_engine_options(p)
 
     p = sub.add_parser("cold-collapse", help="uniform cold sphere under self-gravity, open box")
     p.add_argument("--n", type=positive_int, required=True, help="lattice cells over the diameter")
     p.add_argument("--thermal-ratio", type=float, default=1e-3, help="E_therm / |E_pot| (1e-3)")
-    p.add_argument("--jitter", type=float, default=0.0)
+    p.add_argument("--jitter", type=non_negative_float, default=0.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=float, default=cold_collapse.T_END)
+    p.add_argument("--t-end", type=positive_float, default=cold_collapse.T_END)
     add_engine_options(p)
 
 

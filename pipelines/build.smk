@@ -5,13 +5,10 @@
 # rule) would otherwise plan a build that changes nothing, and an invocation that builds cannot
 # replan the runs behind it (the Snakefile's onsuccess says so). Nothing downstream depends on
 # the binary's mtime (it is an `ancient` input, for ordering only); they depend on
-# results/<study>/engine.version, which changes only when `arena --version` / `arena list` (or,
-# with engine.stamp: hash, the binary's SHA-256) change. See common.smk.
+# results/<study>/engine.version, which changes only when the engine sources' content (or, with
+# engine.stamp: hash, the binary's SHA-256) changes. See common.smk.
 
-ENGINE_SOURCES = sorted(
-    str(p) for p in [ROOT / "CMakeLists.txt", ROOT / "engine" / "CMakeLists.txt",
-                     *(ROOT / "engine" / "src").rglob("*")]
-    if p.is_file() and p.suffix in ("", ".txt", ".cpp", ".hpp", ".h", ".cmake"))
+ENGINE_SOURCES = [str(p) for p in engine.engine_sources(ROOT)]  # the files the stamp hashes
 
 def engine_outdated():
     binary = Path(ARENA)
@@ -51,6 +48,6 @@ rule engine_version:
     benchmark:
         f"{BENCH}/engine_version.tsv"
     params:
-        mode=CFG["engine"].get("stamp", "version"),
+        mode=STAMP_MODE,
     shell:
         "{TOOLS} engine-stamp --arena {input} --mode {params.mode} --out {output} > {log} 2>&1"

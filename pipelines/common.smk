@@ -3,12 +3,15 @@
 # Everything here runs when Snakemake parses the workflow (also for `snakemake -n`). The only side
 # effect is the engine version stamp (see `refresh_engine_stamp`).
 
-import hashlib
 import os
-import subprocess
+import sys
 from pathlib import Path
 
 import yaml
+
+# The repository is on sys.path: Snakemake puts the Snakefile's directory there.
+from pipelines import config_check
+from toolbox import engine
 
 # The repository (where the Snakefile lives); results/ and logs/ go to the working directory
 # (the repository by default, or `snakemake --directory DIR`).
@@ -29,7 +32,7 @@ DEFAULTS = {
     "evrard_reference": {"shells": 16000},
     "score": {"sod_variant": "exact", "gresho_radius": "cylindrical"},
     "report": {"title": "SPH Arena study", "muted": []},
-    "engine": {"build": True, "binary": "build/bin/arena", "stamp": "version"},
+    "engine": {"build": True, "binary": "build/bin/arena", "stamp": "sources"},
     "scheme_dir": "configs/schemes",
     "scan": [],
 }
@@ -65,6 +68,22 @@ if "tests" not in config:
         _given = dict(config)
         config.clear()
         config.update(_merge(yaml.safe_load(handle), _given))
+
+
+def refuse(error):
+    """A bad config: its one line, exit 1. os._exit, because Snakemake frames any exception raised
+    while it parses the workflow with the file, the line and a traceback (three lines or more)."""
+    sys.stderr.write(f"{error}\n")
+    sys.stderr.flush()
+    os._exit(1)
+
+
+# `--config` values, typed as YAML (Snakemake leaves nested ones as strings), over the config file.
+config.update(_merge(config, config_check.typed(workflow.overwrite_config)))
+try:
+    config_check.validate_schema(config)
+except config_check.ConfigError as _err:
+    refuse(_err)
 CFG = _merge(DEFAULTS, config)
 
 STUDY = str(CFG["study"])
@@ -76,7 +95,7 @@ SCHEME_DIR = _repo_path(CFG["scheme_dir"])
 ENGINE_STAMP = f"{R}/engine.version"   # per study: studies may run different binaries
 THREADS = int(CFG["threads"])
 PY = f"PYTHONPATH={ROOT} /usr/bin/python3"
-TOOLS = f"{PY} {ROOT}/pipelines/tools.py"
+TOOLS = f"{PY} -m pipelines.tools"
 CONFIG_FILES = [str(Path(f).resolve()) for f in (workflow.overwrite_configfiles or [])] or [
     str(ROOT / "configs" / "study.yaml")]
 
@@ -88,79 +107,62 @@ wildcard_constraints:
     variant="[^/]+",
 
 
-# ---------------------------------------------------------------------------------------------
-# The engine version stamp.
-#
-# Rules depend on results/<study>/engine.version, never on the binary (which would rerun everything on
-# every rebuild). The stamp holds `arena --version` and `arena list` (engine.stamp: version) and,
-# with engine.stamp: hash, the SHA-256 of the binary. It is rewritten only when that text changes,
-# so its mtime moves only when the engine changes. It is refreshed here, when the workflow is
-# parsed, from the binary that exists at that moment; the `engine_version` rule writes it only when
-# it is missing (fresh checkout: build first). Consequence: when the `build` rule rebuilds the
-# engine during an invocation, runs of *that* invocation are not replanned; the next invocation
-# (or `snakemake -n`) sees the new stamp and reruns what depends on it.
-# ---------------------------------------------------------------------------------------------
-def engine_stamp_text(binary=ARENA, mode=None):
-    """The stamp text of ``binary``; None if it does not run."""
-    mode = mode or CFG["engine"].get("stamp", "version")
-    try:
-        version = subprocess.run([binary, "--version"], capture_output=True, text=True,
-                                 timeout=30, check=True).stdout.strip()
-        listing = subprocess.run([binary, "list"], capture_output=True, text=True,
-                                 timeout=30, check=True).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-    text = f"{version}\n{listing}\n"
-    if mode == "hash":
-        text += "sha256 " + hashlib.sha256(Path(binary).read_bytes()).hexdigest() + "\n"
-    return text
-
-
-def refresh_engine_stamp():
-    """Rewrite ENGINE_STAMP if the binary's stamp text differs from it; return the text."""
-    text = engine_stamp_text()
-    if text is None:
-        return None
-    stamp = Path(ENGINE_STAMP)
-    if not stamp.exists() or stamp.read_text(encoding="utf-8") != text:
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        tmp = stamp.with_suffix(".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, stamp)
-    return text
-
-
-ENGINE_TEXT = refresh_engine_stamp()
-
-
 def available_schemes():
     """Schemes of `arena list` (in its order), else the scheme files in SCHEME_DIR."""
-    if ENGINE_TEXT:
-        lines = ENGINE_TEXT.splitlines()
-        out, inside = [], False
-        for line in lines:
-            if line.strip().startswith("schemes:"):
-                inside = True
-                continue
-            if line.strip().endswith(":") and not line.startswith(" "):
-                inside = False
-            if inside and line.startswith(" ") and line.split():
-                out.append(line.split()[0])
-        if out:
-            return out
-    return sorted(p.stem for p in SCHEME_DIR.glob("*.yaml"))
+    try:
+        return list(engine.listing("schemes", ARENA))
+    except engine.EngineError:
+        return sorted(p.stem for p in SCHEME_DIR.glob("*.yaml"))
+
+
+def _engine_kernels():
+    """Kernels of `arena list`; None without a working binary (then not checked)."""
+    try:
+        return engine.listing("kernels", ARENA)
+    except engine.EngineError:
+        return None
 
 
 def _scheme_list(value):
     return available_schemes() if value in (None, "available", "all") else [str(s) for s in value]
 
 
+try:
+    config_check.check_names(CFG, available_schemes(), _engine_kernels())
+except config_check.ConfigError as _err:
+    refuse(_err)
+
+
+# ---------------------------------------------------------------------------------------------
+# The engine stamp (toolbox/engine.py).
+#
+# Rules depend on results/<study>/engine.version, never on the binary (which would rerun everything on
+# every rebuild). The stamp holds the SHA-256 of the engine sources' content (engine.stamp: sources;
+# with engine.stamp: hash, also the binary's SHA-256). It is rewritten only when that text changes,
+# so its mtime moves only when the engine does: a commit of the README or of the Python side reruns
+# nothing, an uncommitted edit of an engine source reruns every engine run. It is refreshed here,
+# when the workflow is parsed (also for `snakemake -n`), so the runs of the invocation that rebuilds
+# the engine are already planned against the new sources. With engine.stamp: hash and no binary
+# yet, the `engine_version` rule writes it after the build.
+# ---------------------------------------------------------------------------------------------
+STAMP_MODE = str(CFG["engine"].get("stamp", "sources"))
+
+
+def engine_stamp_text():
+    """The stamp text of the current sources (and binary); None if the binary is needed but missing."""
+    if STAMP_MODE == "hash" and not Path(ARENA).exists():
+        return None
+    return engine.stamp_text(ARENA, STAMP_MODE, ROOT)
+
+
+ENGINE_TEXT = engine_stamp_text()
+if ENGINE_TEXT is not None:
+    engine.refresh_stamp(ENGINE_STAMP, ARENA, STAMP_MODE, ROOT)
+
+
 SCHEMES = _scheme_list(CFG["schemes"])
 KERNELS = [str(k) for k in CFG["kernels"]]
 TESTS = {t: spec for t, spec in (CFG["tests"] or {}).items() if spec}
-for _t in TESTS:
-    if _t not in TEST_NAMES:
-        raise ValueError(f"unknown test {_t!r} in the config (known: {TEST_NAMES})")
 
 
 def fiducial(test):

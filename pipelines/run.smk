@@ -9,7 +9,7 @@
 # (from /proc/cpuinfo).
 #
 # Failed runs: exit 2 (numerical failure, run_summary status "failed") and crashes still produce
-# run_summary.json (a crash gets one written by pipelines/tools.py) and the rule succeeds, so the
+# run_summary.json (a crash gets one written by pipelines/tools.py run-engine) and the rule succeeds, so the
 # report shows them as failed. Exit 1 (bad input) fails the rule: that is a pipeline bug.
 
 

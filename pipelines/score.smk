@@ -45,4 +45,4 @@ rule scores_csv:
     benchmark:
         f"{BENCH}/scores_csv.tsv"
     shell:
-        "{TOOLS} scores-csv --records {input} --out {output} > {log} 2>&1"
+        "{PY} -m analysis collect-scores --records {input} --out {output} > {log} 2>&1"

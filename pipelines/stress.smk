@@ -5,7 +5,7 @@
 #   ->  one record per (scene, scheme, kernel)  ->  analysis stress-matrix (CSV + figure)  ->  report
 #
 # Paths: results/<study>/stress/{grid,ics,runs,records}/..., matrix.csv, matrix.png.
-# A run that fails (exit 2), crashes or hits the wall limit is a result (pipelines/stress_tools.py);
+# A run that fails (exit 2), crashes or hits the wall limit is a result (pipelines/tools.py run-engine);
 # only exit 1 (bad input: an IC or pipeline bug) fails the rule.
 
 import re
@@ -137,7 +137,7 @@ if STRESS_RUNS:
             timeout=SCFG["timeout"],
             nice=f"--nice {SCFG['nice']}" if SCFG.get("nice") is not None else "",
         shell:
-            "{PY} {ROOT}/pipelines/stress_tools.py run --arena {input.binary} --params {input.params} "
+            "{TOOLS} run-engine --arena {input.binary} --params {input.params} "
             "--threads {threads} --timeout {params.timeout} {params.nice} --out-dir {params.rundir} "
             "{params.sets} > {log} 2>&1"
 

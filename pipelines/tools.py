@@ -1,46 +1,42 @@
-"""Small command-line helpers the Snakemake rules call (``/usr/bin/python3 pipelines/tools.py CMD``).
+"""Small command-line helpers the Snakemake rules call (``/usr/bin/python3 -m pipelines.tools CMD``,
+from the repository root or with it on PYTHONPATH, as the rules set it).
 
 They glue the stages together and keep failure handling out of shell one-liners:
 
-- ``engine-stamp``: write the engine version stamp (only if its text changed).
+- ``engine-stamp``: write the engine stamp (toolbox/engine.py; only if its text changed).
 - ``run-engine``: ``arena run`` into a run directory, on CPUs no concurrent run uses
-  (``core_slots.py``), recording its CPU seconds in ``engine_cpu.json``; a numerical failure (exit 2) or a crash still leaves a
-  ``run_summary.json`` (status "failed") and exits 0, so the report can show it.
+  (pipelines/core_slots.py), optionally with a wall-clock limit and under ``nice``, recording
+  its CPU seconds in ``engine_cpu.json``. The engine's progress lines, one line per snapshot and
+  its closing summary go to this command's output (the rule's log). A numerical failure (exit 2),
+  a crash or a run killed at the limit still leaves a ``run_summary.json`` (status "failed"; a
+  timeout also ``"timeout": true`` and the last time statistics.txt reached) and exits 0, so the
+  report can show it; exit 1 (bad input) and, with ``--strict``, any failure fail the command.
 - ``final-snapshot``: print the path of a run's last snapshot.
 - ``score``: ``analysis score`` for a good run, a "failed" record for a failed one, plus the
   pipeline's fields (label, variant, scan parameter and value, status, reason, threads).
-- ``scores-csv``: the study's one-row-per-run scores CSV.
 - ``profile`` / ``convergence``: the analysis figures from the runs that succeeded (a placeholder
   figure if none did).
-
-Run from anywhere; the repository root must be on PYTHONPATH (the rules set it).
 """
 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import resource
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
-from core_slots import CoreSlots
+from pipelines.core_slots import CoreSlots
+from toolbox.atomic import write_json
+from toolbox.engine import STAMP_MODES, refresh_stamp
 
 PYTHON = "/usr/bin/python3"
 ROOT = Path(__file__).resolve().parent.parent
 ENGINE_CPU_FILE = "engine_cpu.json"  # written by run-engine next to run_summary.json
-
-
-def _write_atomic(path: str | Path, text: str) -> None:
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, target)
 
 
 def _env() -> dict[str, str]:
@@ -50,64 +46,88 @@ def _env() -> dict[str, str]:
 
 
 # ------------------------------------------------------------------------------ engine-stamp
-def stamp_text(arena: str, mode: str) -> str:
-    """`arena --version` + `arena list` (+ the binary's SHA-256 for mode 'hash')."""
-    version = subprocess.run([arena, "--version"], capture_output=True, text=True, check=True)
-    listing = subprocess.run([arena, "list"], capture_output=True, text=True, check=True)
-    text = f"{version.stdout.strip()}\n{listing.stdout.strip()}\n"
-    if mode == "hash":
-        text += "sha256 " + hashlib.sha256(Path(arena).read_bytes()).hexdigest() + "\n"
-    return text
-
-
 def cmd_engine_stamp(args: argparse.Namespace) -> int:
-    text = stamp_text(args.arena, args.mode)
-    out = Path(args.out)
-    if out.exists() and out.read_text(encoding="utf-8") == text:
-        print(f"engine-stamp: {out} unchanged")
-        return 0
-    _write_atomic(out, text)
-    print(f"engine-stamp: wrote {out}")
+    _, written = refresh_stamp(args.out, args.arena, args.mode)
+    print(f"engine-stamp: {'wrote' if written else 'unchanged'} {args.out}")
     return 0
 
 
 # ------------------------------------------------------------------------------ run-engine
+def last_statistics_time(path: Path) -> float | None:
+    """Time column of the last row of statistics.txt (the engine flushes each row; while it runs
+    the file may still carry its temporary name, statistics.txt.tmp)."""
+    if not path.exists():
+        path = path.with_name(path.name + ".tmp")
+    if not path.exists():
+        return None
+    rows = [line.split() for line in path.read_text(encoding="utf-8").splitlines()
+            if line.strip() and not line.startswith("#")]
+    try:
+        return float(rows[-1][1]) if rows else None
+    except (IndexError, ValueError):
+        return None
+
+
+def _failed_summary(run_dir: Path, reason: str, threads: int, wall: float, **extra: Any) -> None:
+    write_json(run_dir / "run_summary.json", {
+        "status": "failed", **extra, "reason": reason, "threads": threads, "snapshots": [],
+        "wall_seconds": wall, "steps": None, "particle_updates": None,
+        "time_reached": last_statistics_time(run_dir / "statistics.txt")})
+
+
 def cmd_run_engine(args: argparse.Namespace) -> int:
-    """Run the engine with output_dir = the run directory; exit 0 for failed runs (see module doc)."""
+    """Run the engine with output_dir = the run directory (see the module doc for exit codes)."""
     run_dir = Path(args.out_dir).resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
     for old in list(run_dir.glob("*.hdf5")) + [run_dir / "run_summary.json", run_dir / "statistics.txt"]:
         if old.exists() and old.resolve() != Path(args.params).resolve():
             old.unlink()
-    cmd = [args.arena, "run", args.params, "--threads", str(args.threads), "--quiet",
-           "--set", f"Snapshots.output_dir={run_dir}"]
+    cmd = ([] if args.nice is None else ["nice", "-n", str(args.nice)]) + [
+        args.arena, "run", args.params, "--threads", str(args.threads),
+        "--set", f"Snapshots.output_dir={run_dir}"]
     for s in args.set or []:
         cmd += ["--set", s]
     print("run-engine:", " ".join(cmd), flush=True)
+    start = time.monotonic()
     with (slots := CoreSlots(args.threads)) as cpus:
         note = " (fewer CPUs than threads: shared)" if slots.shared else ""
         print(f"run-engine: on CPUs {','.join(map(str, cpus))}{note}", flush=True)
+        # `nice` execs the engine, so the child is the engine itself: the timeout kills it and
+        # nothing else, and a Ctrl-C of the pipeline (its process group) still reaches it.
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.run(cmd, preexec_fn=lambda: os.sched_setaffinity(0, cpus))
+        proc = subprocess.Popen(cmd, preexec_fn=lambda: os.sched_setaffinity(0, cpus))
+        try:
+            code = proc.wait(timeout=args.timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+            code = None
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    summary = run_dir / "run_summary.json"
-    print(f"run-engine: exit code {proc.returncode}", flush=True)
+    wall = time.monotonic() - start
     # The engine's CPU seconds (user + system): on a shared, loaded machine its wall time says
     # little, its core-seconds are what the cost model calibrates on (pipelines/cost_model.py).
-    _write_atomic(run_dir / ENGINE_CPU_FILE, json.dumps({
+    write_json(run_dir / ENGINE_CPU_FILE, {
         "user_seconds": after.ru_utime - before.ru_utime,
         "system_seconds": after.ru_stime - before.ru_stime,
         "threads": args.threads, "exit_code": proc.returncode,
-        "load_average": list(os.getloadavg())}, indent=2) + "\n")
-    if proc.returncode == 0:
+        "load_average": list(os.getloadavg())})
+    if code is None:
+        print(f"run-engine: timeout after {args.timeout:g} s", flush=True)
+        if args.strict:
+            return 1
+        reached = last_statistics_time(run_dir / "statistics.txt")
+        where = f" at t = {reached:.4g}" if reached is not None else ""
+        _failed_summary(run_dir, f"timeout: killed after {args.timeout:g} s wall{where}",
+                        args.threads, wall, timeout=True)
         return 0
-    if proc.returncode == 1 or args.strict:
-        return proc.returncode or 1
-    if not summary.exists():  # a crash: record it so that the report can show the run as failed
-        _write_atomic(summary, json.dumps({
-            "status": "failed", "reason": f"engine exited with code {proc.returncode} "
-            "without a run summary", "threads": args.threads, "snapshots": [],
-            "wall_seconds": None, "steps": None, "particle_updates": None}, indent=2) + "\n")
+    print(f"run-engine: exit code {code}", flush=True)
+    if code == 0:
+        return 0
+    if code == 1 or args.strict:
+        return code if code > 0 else 1
+    if not (run_dir / "run_summary.json").exists():  # a crash: record it for the report
+        _failed_summary(run_dir, f"engine exited with code {code} without a run summary",
+                        args.threads, wall)
     return 0
 
 
@@ -175,17 +195,7 @@ def cmd_score(args: argparse.Namespace) -> int:
         record["scheme_description"] = record["scheme"]
     record["scheme"] = args.scheme
     record["kernel"] = args.kernel
-    _write_atomic(args.out, json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
-    return 0
-
-
-# ------------------------------------------------------------------------------ scores-csv
-def cmd_scores_csv(args: argparse.Namespace) -> int:
-    from analysis.report import load_records, write_scores_csv
-
-    records = load_records(args.records)
-    write_scores_csv(args.out, records)
-    print(f"scores-csv: {len(records)} runs -> {args.out}")
+    write_json(args.out, record, indent=1)
     return 0
 
 
@@ -252,13 +262,13 @@ def cmd_convergence(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------ CLI
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pipelines/tools.py", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python3 -m pipelines.tools", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("engine-stamp")
     p.add_argument("--arena", required=True)
-    p.add_argument("--mode", choices=("version", "hash"), default="version")
+    p.add_argument("--mode", choices=STAMP_MODES, default="sources")
     p.add_argument("--out", required=True)
     p.set_defaults(func=cmd_engine_stamp)
 
@@ -269,6 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-dir", required=True)
     p.add_argument("--set", action="append", help="Section.key=value (repeatable)")
     p.add_argument("--strict", action="store_true", help="any failure fails (glass runs)")
+    p.add_argument("--timeout", type=float, help="wall-clock limit in seconds (stress runs)")
+    p.add_argument("--nice", type=int, help="run the engine under nice -n NICE")
     p.set_defaults(func=cmd_run_engine)
 
     p = sub.add_parser("final-snapshot")
@@ -290,11 +302,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gresho-radius", default="cylindrical")
     p.add_argument("--out", required=True)
     p.set_defaults(func=cmd_score)
-
-    p = sub.add_parser("scores-csv")
-    p.add_argument("--records", nargs="+", required=True)
-    p.add_argument("--out", required=True)
-    p.set_defaults(func=cmd_scores_csv)
 
     p = sub.add_parser("profile")
     p.add_argument("--test", required=True)
@@ -323,5 +330,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))
     sys.exit(main())

@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from analysis import __version__
-from analysis.atomic import write_text
+from toolbox.atomic import write_text
+from toolbox.cli import positive_float, positive_int
 
 #: Version of the generator recipe; written to (and checked in) every reference file.
 GENERATOR_VERSION = "evrard1d-2"
@@ -347,8 +348,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of the evrard-reference sub-command."""
-    parser.add_argument("--shells", type=int, default=DEFAULT_SHELLS, help="number of shells N_s")
-    parser.add_argument("--time", type=float, default=0.8, help="output time (code units)")
+    parser.add_argument("--shells", type=positive_int, default=DEFAULT_SHELLS, help="number of shells N_s")
+    parser.add_argument("--time", type=positive_float, default=0.8, help="output time (code units)")
     parser.add_argument("--out", required=True, help="output text file")
 
 

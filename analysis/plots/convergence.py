@@ -21,6 +21,7 @@ from analysis.records import ScoreRow, load_rows
 
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import LogFormatterSciNotation  # noqa: E402
+from toolbox.cli import positive_int
 
 FIDUCIAL = {"sedov": 32, "gresho": 32, "evrard": 32, "sod": 16}
 REGION_TITLES = {
@@ -151,7 +152,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--region", nargs="+", help="regions to plot (default: all)")
     parser.add_argument("--muted", nargs="+", default=["da", "gizmo-mfv", "mfv"],
                         help="schemes drawn faintly (the paper greys DA and MFV)")
-    parser.add_argument("--fiducial", type=int, help="resolution label drawn as a star")
+    parser.add_argument("--fiducial", type=positive_int, help="resolution label drawn as a star")
 
 
 def run_cli(args: argparse.Namespace) -> int:

@@ -21,6 +21,7 @@ from analysis.snapshot import load_snapshot
 
 import matplotlib.pyplot as plt  # noqa: E402  (style selected the Agg backend)
 from matplotlib.ticker import MaxNLocator  # noqa: E402
+from toolbox.cli import positive_int
 
 MAX_SCATTER_POINTS = 200_000  #: the scatter is subsampled beyond this; statistics use all
 
@@ -193,7 +194,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="output prefix (PREFIX.png, PREFIX.pdf)")
     parser.add_argument("--reference", help="Evrard reference file")
     parser.add_argument("--labels", nargs="+", help="panel labels (default: scheme names)")
-    parser.add_argument("--bins", type=int, default=25, help="number of bins for the mean")
+    parser.add_argument("--bins", type=positive_int, default=25, help="number of bins for the mean")
     parser.add_argument("--sod-variant", choices=("exact", "script"), default="exact")
     parser.add_argument("--gresho-radius", choices=("cylindrical", "spherical"), default="cylindrical")
 

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from analysis.atomic import save_figure  # noqa: E402
+from toolbox.atomic import save_figure  # noqa: E402
 
 COLUMN_WIDTH = 3.4  #: inches, single journal column
 DPI = 200

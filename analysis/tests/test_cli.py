@@ -1,8 +1,12 @@
 """Sub-commands: score writes a complete record; each plot writes non-empty PNG and PDF."""
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
+import pytest
 
 from analysis.__main__ import main
 from analysis.tests import synthetic
@@ -124,7 +128,7 @@ def test_plot_convergence_from_records_and_csv(tmp_path):
     _assert_figures(prefix)
     csv_path = tmp_path / "scores.csv"
     assert main(["collect-scores", "--records", *paths, "--out", str(csv_path)]) == 0
-    assert len(csv_path.read_text().splitlines()) == 1 + 9 * 4
+    assert len(csv_path.read_text().splitlines()) == 1 + 9  # one row per run
     prefix2 = tmp_path / "conv_csv"
     assert main(["plot-convergence", "--scores", str(csv_path), "--region", "shock",
                  "--out", str(prefix2)]) == 0
@@ -137,3 +141,24 @@ def test_fit_slope():
     x = np.array([1e3, 1e4, 1e5])
     slope, intercept = loglog_fit(x, 2.0 * x**-0.5)
     assert abs(slope + 0.5) < 1e-12 and abs(intercept - np.log10(2.0)) < 1e-12
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("args, named", [
+    (["score", "--test", "sedov", "--snapshot", "s.hdf5", "--out", "r.json", "--n", "-3"], "argument --n:"),
+    (["score", "--test", "cubic", "--snapshot", "s.hdf5", "--out", "r.json"], "argument --test:"),
+    (["evrard-reference", "--shells", "0", "--out", "e.txt"], "argument --shells:"),
+    (["exact-values", "--time-sod", "-0.2"], "argument --time-sod:"),
+    (["score", "--snapshot", "s.hdf5"], "required"),
+    (["bogus"], "invalid choice"),
+])
+def test_usage_errors_exit_1_with_one_line(tmp_path, args, named):
+    """As `ics` and the engine: a usage error is exit status 1 and one line naming the argument."""
+    proc = subprocess.run([sys.executable, "-m", "analysis", *args], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=60, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("analysis"), proc.stderr
+    assert named in proc.stderr
+    assert list(tmp_path.iterdir()) == []  # nothing written

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 
@@ -10,7 +11,7 @@ import pytest
 import yaml
 
 from ics import ICError, glass, hdf5_ic
-from ics.atomic import atomic_path, write_text_atomic
+from toolbox.atomic import atomic_path, write_text
 from ics.cli import main
 from ics.glass import crossing_time
 from ics.grid import make_grid
@@ -165,7 +166,7 @@ def test_atomic_ic_write_leaves_nothing(tmp_path, monkeypatch) -> None:
 
 def test_atomic_overwrite_keeps_old_file(tmp_path, monkeypatch) -> None:
     target = tmp_path / "a.yml"
-    write_text_atomic(target, "old\n")
+    write_text(target, "old\n")
     with pytest.raises(RuntimeError):
         with atomic_path(target) as tmp:
             with open(tmp, "w", encoding="utf-8") as handle:
@@ -181,7 +182,7 @@ def test_failed_product_writes_nothing(tmp_path, glass8, capsys) -> None:
                 "--out-params", out / "s.yml") == 1
     assert not out.exists()
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("ics: error:")
+    assert err.count("\n") == 1 and re.match(r"ics( [a-z-]+)?: error:", err)
 
 
 def test_invalid_values_rejected(tmp_path) -> None:
@@ -192,22 +193,32 @@ def test_invalid_values_rejected(tmp_path) -> None:
     assert _listing(tmp_path) == []
 
 
-@pytest.mark.parametrize("args", [
-    ["grid"],
-    ["grid", "--n", "0", "--out-ic", "x.hdf5"],
-    ["grid", "--n", "4", "--jitter", "0.7", "--out-ic", "x.hdf5"],
-    ["sedov", "--glass", "missing.hdf5", "--n", "4", "--out-ic", "a.hdf5", "--out-params", "a.yml"],
-    ["evrard", "--n", "4", "--scheme", "sph", "--out-ic", "a.hdf5", "--out-params", "a.yml"],
-    ["glass-params", "--grid", "missing.hdf5", "--mode", "slow", "--out-params", "a.yml"],
-    ["bogus"],
+@pytest.mark.parametrize("args, named", [
+    (["grid"], "--n"),
+    (["grid", "--n", "0", "--out-ic", "x.hdf5"], "argument --n:"),
+    (["grid", "--n", "4", "--jitter", "0.7", "--out-ic", "x.hdf5"], "jitter"),
+    (["sedov", "--glass", "missing.hdf5", "--n", "4", "--out-ic", "a.hdf5", "--out-params", "a.yml"],
+     "missing.hdf5"),
+    (["sedov", "--glass", "g.hdf5", "--n", "4", "--t-end", "-1", "--out-ic", "a.hdf5",
+      "--out-params", "a.yml"], "argument --t-end:"),
+    (["sod", "--glass-high", "a", "--glass-low", "b", "--n", "4", "--t-end", "nan", "--out-ic", "a.hdf5",
+      "--out-params", "a.yml"], "argument --t-end:"),
+    (["noh", "--n", "4", "--jitter", "-0.1", "--out-ic", "a.hdf5", "--out-params", "a.yml"],
+     "argument --jitter:"),
+    (["evrard", "--n", "4", "--scheme", "sph", "--out-ic", "a.hdf5", "--out-params", "a.yml"],
+     "argument --scheme:"),
+    (["glass-params", "--grid", "missing.hdf5", "--mode", "slow", "--out-params", "a.yml"],
+     "argument --mode:"),
+    (["bogus"], "invalid choice"),
 ])
-def test_cli_bad_arguments(tmp_path, args) -> None:
-    """Exit status 1, one line on stderr, and nothing written."""
+def test_cli_bad_arguments(tmp_path, args, named) -> None:
+    """Exit status 1, one line on stderr naming the argument (or file), and nothing written."""
     env = dict(os.environ, PYTHONPATH=REPO)
     proc = subprocess.run([sys.executable, "-m", "ics", *args], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 1
-    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("ics: error:")
+    assert proc.stderr.count("\n") == 1 and re.match(r"ics( [a-z-]+)?: error:", proc.stderr)
+    assert named in proc.stderr, proc.stderr
     assert _listing(tmp_path) == []
 
 

@@ -5,16 +5,14 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 import threading
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "pipelines"))
+from pipelines.core_slots import CoreSlots
 
-from core_slots import CoreSlots  # noqa: E402
+ROOT = Path(__file__).resolve().parents[2]
 
 CPUS = sorted(os.sched_getaffinity(0))
 
@@ -68,9 +66,10 @@ def test_two_concurrent_runs_get_disjoint_cpus(tmp_path):
     arena.chmod(0o755)
     params = tmp_path / "params.yml"
     params.write_text("{}\n")
-    procs = [subprocess.Popen(["/usr/bin/python3", str(ROOT / "pipelines" / "tools.py"), "run-engine",
+    procs = [subprocess.Popen(["/usr/bin/python3", "-m", "pipelines.tools", "run-engine",
                                "--arena", str(arena), "--params", str(params), "--threads", "1",
-                               "--out-dir", str(tmp_path / f"run{k}")], stdout=subprocess.PIPE, text=True)
+                               "--out-dir", str(tmp_path / f"run{k}")], stdout=subprocess.PIPE, text=True,
+                              cwd=ROOT)
              for k in range(2)]
     logs = [p.communicate(timeout=30)[0] for p in procs]
     assert [p.returncode for p in procs] == [0, 0]
