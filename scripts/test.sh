@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test: the engine's GoogleTest suite (ctest), the Python suites (ics, analysis, pipeline),
+# Every test: the engine's GoogleTest suite (ctest), the Python suites (ics, analysis, pipeline)
+# and pyflakes over the Python packages,
 # then the engine's suite again built with AddressSanitizer and UndefinedBehaviorSanitizer into
 # build-sanitize/ (any finding fails). ARENA_SKIP_SANITIZE=1 skips that last step.
 set -uo pipefail
@@ -8,6 +9,7 @@ bash scripts/build.sh || exit 1
 status=0
 (cd build && ctest -j"$(nproc)" --output-on-failure --timeout 600) || status=1
 /usr/bin/python3 -m pytest -q -p no:cacheprovider ics/tests analysis/tests $( [ -d pipelines/tests ] && echo pipelines/tests ) || status=1
+/usr/bin/python3 -m pyflakes ics analysis pipelines toolbox bench || status=1  # Python checker (Debian's pyflakes)
 if [ "${ARENA_SKIP_SANITIZE:-0}" != 1 ]; then
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARENA_SANITIZE=ON -DARENA_NATIVE=OFF >/dev/null &&
     cmake --build build-sanitize -j"$(nproc)" &&
