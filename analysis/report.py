@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
-import html
 import json
 import math
 import os
@@ -40,7 +39,7 @@ import numpy as np
 
 from analysis.records import (BASE, REGIONS, TEST_ORDER, load_records, regions_of,
                               value_key, write_scores_csv)
-from toolbox.atomic import atomic_path, write_text
+from toolbox.atomic import atomic_path, write_json, write_text
 from toolbox.engine import scheme_rank
 
 QUANTITY = {"sedov": "P", "gresho": "v_phi", "evrard": "P", "sod": "P"}
@@ -244,40 +243,34 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+TEXT_COLUMNS = ("label", "scheme", "kernel", "status")  # left-aligned
+
+
 def run_table(records: list[dict[str, Any]], regions: list[str], table_id: str,
-              scan: bool = False) -> str:
-    """An HTML table, one row per run; cells carry data-col so that tests can read them."""
+              scan: bool = False) -> dict[str, Any]:
+    """A run table for the template, one row per run; cells carry data-col so that tests can
+    read them."""
     cols = (["label", "scheme", "kernel", "n"] + (["scan_value"] if scan else [])
             + [f"l1_{r}" for r in regions] + ["wall_seconds", "steps", "particle_updates",
                                                "threads", "status"])
     heads = {"n": "N", "scan_value": "value", "wall_seconds": "wall (s)", "particle_updates": "updates"}
-    out = [f'<table id="{html.escape(table_id)}" class="runs"><thead><tr>']
-    for c in cols:
-        cls = ' class="t"' if c in ("label", "scheme", "kernel", "status") else ""
-        name = heads.get(c, f"L1 {c[3:]}" if c.startswith("l1_") else c)
-        out.append(f"<th{cls}>{html.escape(name)}</th>")
-    out.append("</tr></thead><tbody>")
-    for rec in records:
-        failed = rec.get("status") != "ok"
-        out.append(f'<tr class="{"failed" if failed else "ok"}" data-label="{html.escape(rec["label"])}">')
-        for c in cols:
-            if c.startswith("l1_"):
-                v = rec["l1"].get(c[3:])
-                text = _fmt(v)
-            elif c == "status":
-                text = "FAILED" + (f": {rec.get('reason')}" if rec.get("reason") else "") if failed else "ok"
-            else:
-                text = _fmt(rec.get(c))
-            cls = ' class="t"' if c in ("label", "scheme", "kernel", "status") else ""
-            out.append(f'<td{cls} data-col="{c}">{html.escape(text)}</td>')
-        out.append("</tr>")
-    out.append("</tbody></table>")
-    return "".join(out)
 
+    def text(rec: dict[str, Any], col: str) -> str:
+        if col.startswith("l1_"):
+            return _fmt(rec["l1"].get(col[3:]))
+        if col == "status":
+            return "ok" if rec.get("status") == "ok" else "FAILED" + (
+                f": {rec.get('reason')}" if rec.get("reason") else "")
+        return _fmt(rec.get(col))
 
-def _img(src: str, caption: str) -> str:
-    return (f'<figure><img src="{html.escape(src)}" alt="{html.escape(caption)}">'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+    return {
+        "id": table_id,
+        "heads": [{"name": heads.get(c, f"L1 {c[3:]}" if c.startswith("l1_") else c),
+                   "text_col": c in TEXT_COLUMNS} for c in cols],
+        "rows": [{"class": "ok" if rec.get("status") == "ok" else "failed", "label": rec["label"],
+                  "cells": [{"col": c, "text": text(rec, c), "text_col": c in TEXT_COLUMNS} for c in cols]}
+                 for rec in records],
+    }
 
 
 def _copy_image(path: str, img_dir: Path) -> str:
@@ -288,7 +281,20 @@ def _copy_image(path: str, img_dir: Path) -> str:
     return f"img/{target.name}"
 
 
+def render_page(**context: Any) -> str:
+    """The page from analysis/templates/report.html.j2 (Jinja2, HTML-escaped)."""
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
+                             autoescape=True, undefined=jinja2.StrictUndefined,
+                             trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+    return env.get_template("report.html.j2").render(css=CSS, **context)
+
+
 # ----------------------------------------------------------------------------- the report
+PROVENANCE_KEYS = ("git_commit", "date", "cpu", "threads", "host", "python")
+
+
 def build_report(
     study: str,
     title: str,
@@ -313,158 +319,107 @@ def build_report(
     figs = classify_figures(figures)
     threads = {r.get("threads") for r in records if r.get("threads") is not None}
     prov = provenance(repo, configs or [], engine_stamp, threads)
-    tests = [t for t in TEST_ORDER if any(r.get("test") == t for r in records)]
-    tests += sorted({str(r.get("test")) for r in records} - set(tests))
+    test_names = [t for t in TEST_ORDER if any(r.get("test") == t for r in records)]
+    test_names += sorted({str(r.get("test")) for r in records} - set(test_names))
 
-    body: list[str] = [f"<h1>{html.escape(title)}</h1>"]
     n_failed = sum(r.get("status") != "ok" for r in records)
     runs_text = (f"{len(records)} runs, {n_failed} failed" if records or not stress_records
                  else f"no paper-test runs, {len(stress_records)} stress-suite runs")
-    body.append(f"<p>Study <b>{html.escape(study)}</b>: {runs_text}. "
-                f"Threads per run: {html.escape(prov['threads'])}; CPU: {html.escape(prov['cpu'])}. "
-                f"Generated {html.escape(prov['date'])}.</p>")
     failed_runs = [r for r in records if r.get("status") != "ok"]
-    if failed_runs:
-        body.append('<p id="failed-runs"><b>Failed runs</b> (shown as FAILED in the tables; the figures '
-                    'use the runs that succeeded):</p><ul>' + "".join(
-                        f"<li>{html.escape(r['label'])}: {html.escape(str(r.get('reason') or 'no reason given'))}</li>"
-                        for r in failed_runs) + "</ul>")
     pdf_pages: list[tuple[str, Any]] = [("text", [title, f"study {study}: {len(records)} runs, "
                                                    f"{n_failed} failed", f"threads per run: {prov['threads']}",
                                                    f"CPU: {prov['cpu']}", f"date: {prov['date']}",
                                                    f"git commit: {prov['git_commit']}", "", "failed runs:"]
                                                   + [f"  {r['label']}: {r.get('reason')}" for r in failed_runs])]
     all_summaries: dict[str, list[str]] = {}
-    body.append("<ul>" + "".join(f'<li><a href="#test-{t}">{t}</a></li>' for t in tests)
-                + ('<li><a href="#stress">stress suite</a></li>' if stress_records else "")
-                + '<li><a href="#scans">scans</a></li><li><a href="#glasses">glasses</a></li>'
-                  '<li><a href="#provenance">provenance</a></li></ul>')
-
-    for test in tests:
+    tests = []
+    for test in test_names:
         base = [r for r in records if r.get("test") == test and r.get("variant") == BASE]
         if not base:
             continue
         fid = int(fiducials.get(test) or max(int(r["n"]) for r in base))
         summary = summarise_test(records, test, fid)
         all_summaries[test] = summary
-        body.append(f'<h2 id="test-{test}">{test.capitalize()}</h2>')
-        body.append('<ul class="summary">' + "".join(f"<li>{html.escape(s)}</li>" for s in summary) + "</ul>")
-        body.append('<div class="figs">')
+        shown = []
         for kernel in sorted({str(r.get("kernel")) for r in base}):
             for kind, caption in (("profile", f"{test} profile at the fiducial N = {fid}, {kernel}"),
                                   ("convergence", f"{test}: L1 against N and against runtime, log-log fits, {kernel}")):
                 path = figs[kind].get((test, kernel))
                 if path and Path(path).exists():
-                    body.append(_img(_copy_image(path, img_dir), caption))
+                    shown.append({"src": _copy_image(path, img_dir), "caption": caption})
                     pdf_pages.append(("image", (caption, path)))
-        body.append("</div>")
         regions = [g for g in REGIONS.get(test, []) if any(g in r["l1"] for r in base)] or regions_of(base)
-        body.append(run_table(base, regions, f"runs-{test}"))
+        tests.append({"name": test, "summary": summary, "figures": shown,
+                      "table": run_table(base, regions, f"runs-{test}")})
         pdf_pages.append(("text", [f"{test}: summary"] + summary + [""] + _text_table(base, regions)))
 
+    stress = None
     if stress_records:
-        section, lines = stress_section(stress_records, img_dir)
-        body.append(section)
+        stress, lines = stress_section(stress_records, img_dir)
         pdf_pages.append(("image", ("stress matrix", str(img_dir / "stress_matrix.png"))))
         pdf_pages.append(("text", lines))
 
-    # scans
+    scans = []
     scan_recs = [r for r in records if r.get("variant") != BASE]
-    body.append('<h2 id="scans">Parameter scans</h2>')
-    if not scan_recs:
-        body.append("<p>No parameter scan in this study.</p>")
     for parameter in sorted({str(r.get("scan_parameter")) for r in scan_recs}):
-        for test in [t for t in tests if any(r.get("test") == t and str(r.get("scan_parameter")) == parameter
-                                              for r in scan_recs)]:
+        for test in [t for t in test_names if any(r.get("test") == t and str(r.get("scan_parameter")) == parameter
+                                                   for r in scan_recs)]:
             recs = [r for r in scan_recs if r.get("test") == test and str(r.get("scan_parameter")) == parameter]
-            body.append(f"<h3>{html.escape(test)}: {html.escape(parameter)}</h3>")
             safe = re.sub(r"[^A-Za-z0-9_.-]", "_", f"scan_{parameter}_{test}")
             png = scan_figure(recs, parameter, test, img_dir / safe)
             caption = f"{test}: L1 and runtime against {parameter}"
-            body.append('<div class="figs">' + _img(f"img/{png.name}", caption) + "</div>")
             regions = [g for g in REGIONS.get(test, []) if any(g in r["l1"] for r in recs)] or regions_of(recs)
-            body.append(run_table(recs, regions, f"scan-{safe}", scan=True))
+            scans.append({"test": test, "parameter": parameter, "src": f"img/{png.name}", "caption": caption,
+                          "table": run_table(recs, regions, f"scan-{safe}", scan=True)})
             pdf_pages.append(("image", (caption, str(png))))
             pdf_pages.append(("text", [f"scan {parameter}, {test}"] + _text_table(recs, regions, scan=True)))
 
-    # glasses
-    body.append('<h2 id="glasses">Glasses</h2>')
-    body.append("<p>Kinetic energy of the glass relaxations (paper Fig. 1), from each glass run's "
-                "statistics.txt.</p><div class=\"figs\">")
+    glass_figures = []
     for (kernel, n), path in sorted(figs["glass"].items()):
         caption = f"glass kinetic energy, {kernel}, N = {n}^3"
-        body.append(_img(_copy_image(path, img_dir), caption))
+        glass_figures.append({"src": _copy_image(path, img_dir), "caption": caption})
         pdf_pages.append(("image", (caption, path)))
-    body.append("</div>")
-    glass_rows = _glass_rows(glass_summaries or [], glass_quality or [])
-    if glass_rows:
-        cols = ["scheme", "kernel", "n", "status", "wall_seconds", "steps", "threads",
-                "density_rel_scatter", "v_rms_over_sound_speed", "lattice_order"]
-        body.append('<table id="glasses-table"><thead><tr>' + "".join(f"<th>{c}</th>" for c in cols)
-                    + "</tr></thead><tbody>")
-        for row in glass_rows:
-            body.append("<tr>" + "".join(f"<td>{html.escape(_fmt(row.get(c)))}</td>" for c in cols) + "</tr>")
-        body.append("</tbody></table>")
+    glass_cols = ["scheme", "kernel", "n", "status", "wall_seconds", "steps", "threads",
+                  "density_rel_scatter", "v_rms_over_sound_speed", "lattice_order"]
+    glass_rows = [{c: _fmt(row.get(c)) for c in glass_cols}
+                  for row in _glass_rows(glass_summaries or [], glass_quality or [])]
 
-    # provenance
-    body.append('<h2 id="provenance">Provenance</h2><table id="provenance-table">')
-    for key in ("git_commit", "date", "cpu", "threads", "host", "python"):
-        body.append(f'<tr><th class="t">{key}</th><td class="t">{html.escape(str(prov[key]))}</td></tr>')
-    body.append("</table><h3>Engine</h3><pre>" + html.escape(prov["engine"]) + "</pre>")
-    for name, text in prov["configs"].items():
-        body.append(f"<h3>{html.escape(name)}</h3><pre>{html.escape(text)}</pre>")
-    pdf_pages.append(("text", ["Provenance"] + [f"{k}: {prov[k]}" for k in
-                                                ("git_commit", "date", "cpu", "threads", "host", "python")]
+    pdf_pages.append(("text", ["Provenance"] + [f"{k}: {prov[k]}" for k in PROVENANCE_KEYS]
                       + ["", "engine:"] + prov["engine"].splitlines()))
     for name, text in prov["configs"].items():
         pdf_pages.append(("text", [name] + text.splitlines()))
 
-    page = ("<!DOCTYPE html><html><head><meta charset=\"utf-8\">"
-            f"<title>{html.escape(title)}</title><style>{CSS}</style></head><body>"
-            + "\n".join(body) + "</body></html>\n")
+    page = render_page(title=title, study=study, runs_text=runs_text, prov=prov,
+                       prov_keys=PROVENANCE_KEYS, failed_runs=failed_runs, tests=tests,
+                       stress=stress, scans=scans, glass_figures=glass_figures,
+                       glass_cols=glass_cols, glass_rows=glass_rows)
     html_path = out / "index.html"
     write_text(html_path, page)
     pdf_path = out / "report.pdf"
     write_pdf(pdf_path, pdf_pages)
     result = {"html": html_path, "pdf": pdf_path}
-    (out / "summary.json").write_text(json.dumps({"summaries": all_summaries, "provenance": {
-        k: v for k, v in prov.items() if k != "configs"}}, indent=1) + "\n", encoding="utf-8")
+    write_json(out / "summary.json", {"summaries": all_summaries, "provenance": {
+        k: v for k, v in prov.items() if k != "configs"}}, indent=1)
     if scores_csv:
         write_scores_csv(scores_csv, records)
         result["csv"] = Path(scores_csv)
     return result
 
 
-def stress_section(records: list[dict[str, Any]], img_dir: Path) -> tuple[str, list[str]]:
-    """The stress-suite section (HTML) and its PDF text lines."""
+def stress_section(records: list[dict[str, Any]], img_dir: Path) -> tuple[dict[str, Any], list[str]]:
+    """The stress-suite section (template context) and its PDF text lines."""
     from analysis import stress_matrix as sm
 
     sm.matrix_figure(records, img_dir / "stress_matrix")
-    c = sm.counts(records)
-    tally = ", ".join(f"{v} {k}" for k, v in c.items())
+    tally = ", ".join(f"{v} {k}" for k, v in sm.counts(records).items())
     fails = sm.failure_lines(records)
-    out = ['<h2 id="stress">Stress suite</h2>',
-           f"<p>{len(records)} runs (scheme x kernel x scene): {html.escape(tally)}. "
-           "<b>ran</b>: finished with every check of the scene within its limit; <b>wrong answer</b>: "
-           "finished, but the error against the exact answer (relative L1, 'err') or a conservation "
-           "figure is beyond the scene's limit (stress/&lt;scene&gt;.yaml); <b>failed check</b>: the "
-           "engine's health check stopped the run (exit 2) at the time shown; <b>timeout</b>: killed "
-           "at the wall limit.</p>",
-           '<div class="figs">' + _img("img/stress_matrix.png", "stress matrix") + "</div>",
-           "<p>Scenes (stress/&lt;scene&gt;.yaml says why each limit):</p><ul>"
-           + "".join(f"<li>{html.escape(l)}</li>" for l in sm.scene_lines(records)) + "</ul>",
-           sm.matrix_html(records)]
-    if fails:
-        out.append('<p id="stress-failures"><b>Failures, one line each</b>:</p><ul>'
-                   + "".join(f"<li>{html.escape(l)}</li>" for l in fails) + "</ul>")
-    walls = [r.get("wall_seconds") for r in records if isinstance(r.get("wall_seconds"), (int, float))]
-    if walls:
-        out.append(f"<p>Engine wall time of the stress runs: {sum(walls):.0f} s in total "
-                   f"(longest {max(walls):.0f} s).</p>")
+    section = {"count": len(records), "tally": tally, "scenes": sm.scene_lines(records),
+               "matrix": sm.matrix_table(records), "failures": fails,
+               "walls": [r["wall_seconds"] for r in records if isinstance(r.get("wall_seconds"), (int, float))]}
     lines = ["Stress suite", tally, ""] + sm.scene_lines(records) + [""] + [
         f"{r['scene']:<15}{r['scheme']:<11}{r['kernel']:<15}{sm.cell_text(r)}" for r in records
     ] + ["", "failures:"] + fails
-    return "\n".join(out), lines
+    return section, lines
 
 
 def _glass_rows(summaries: list[str], qualities: list[str]) -> list[dict[str, Any]]:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import html
 import io
 import json
 import math
@@ -126,27 +125,22 @@ def matrix_figure(records: list[dict[str, Any]], prefix: str | Path) -> Path:
     return png
 
 
-def matrix_html(records: list[dict[str, Any]]) -> str:
-    """The matrix table; each cell carries data-scheme/-kernel/-scene/-outcome for the tests."""
-    scenes, rows = scenes_of(records), rows_of(records)
+def matrix_table(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """The matrix for the report's template: scenes, and per (scheme, kernel) row one cell per
+    scene (None where that run is missing) with the outcome, its colour, text and explanation."""
+    scenes = scenes_of(records)
     by_key = {(r["scheme"], r["kernel"], r["scene"]): r for r in records}
-    out = ['<table id="stress-matrix"><thead><tr><th class="t">scheme</th><th class="t">kernel</th>']
-    out += [f'<th class="t">{html.escape(s)}</th>' for s in scenes]
-    out.append("</tr></thead><tbody>")
-    for scheme, kernel in rows:
-        out.append(f'<tr><td class="t">{html.escape(scheme)}</td><td class="t">{html.escape(kernel)}</td>')
-        for scene in scenes:
-            rec = by_key.get((scheme, kernel, scene))
-            if rec is None:
-                out.append('<td class="t"></td>')
-                continue
-            out.append(f'<td class="t" style="background:{COLOURS.get(rec["outcome"], "#fff")}" '
-                       f'data-scheme="{html.escape(scheme)}" data-kernel="{html.escape(kernel)}" '
-                       f'data-scene="{html.escape(scene)}" data-outcome="{html.escape(rec["outcome"])}" '
-                       f'title="{html.escape(rec.get("explanation") or "")}">{html.escape(cell_text(rec))}</td>')
-        out.append("</tr>")
-    out.append("</tbody></table>")
-    return "".join(out)
+
+    def cell(rec: dict[str, Any] | None, scene: str) -> dict[str, Any] | None:
+        if rec is None:
+            return None
+        return {"scene": scene, "outcome": rec["outcome"], "colour": COLOURS.get(rec["outcome"], "#fff"),
+                "explanation": rec.get("explanation") or "", "text": cell_text(rec)}
+
+    return {"scenes": scenes,
+            "rows": [{"scheme": scheme, "kernel": kernel,
+                      "cells": [cell(by_key.get((scheme, kernel, s)), s) for s in scenes]}
+                     for scheme, kernel in rows_of(records)]}
 
 
 def scene_lines(records: list[dict[str, Any]]) -> list[str]:

@@ -12,7 +12,7 @@ import pytest
 from analysis.exact.noh import NohSolution
 from analysis.snapshot import write_snapshot
 from analysis.stress import classify
-from analysis.stress_matrix import cell_text, failure_lines, load_stress_records, matrix_html
+from analysis.stress_matrix import cell_text, failure_lines, load_stress_records, matrix_table
 
 NOH = {"scene": "noh", "check": {"kind": "noh", "region": [0.25, 0.85], "max_error": 0.75,
                                  "max_energy_drift": 0.02}}
@@ -146,9 +146,12 @@ def test_matrix_table_and_failure_lines(tmp_path) -> None:
     ordered = load_stress_records(paths)
     assert [r["scene"] for r in ordered] == ["noh", "noh", "blast2"]  # SCENE_ORDER
     assert [r["scheme"] for r in ordered][:2] == ["du", "pu"]          # SCHEME_ORDER
-    table = matrix_html(ordered)
-    assert 'data-scheme="du" data-kernel="wendland-c2" data-scene="noh" data-outcome="failed check"' in table
-    assert ">FAILED t=0.25<" in table and ">ran err 0.123<" in table and ">WRONG energy_drift 0.2<" in table
+    table = matrix_table(ordered)
+    assert table["scenes"] == ["noh", "blast2"]
+    cells = {(row["scheme"], c["scene"]): c for row in table["rows"] for c in row["cells"] if c}
+    assert cells[("du", "noh")]["outcome"] == "failed check" and cells[("du", "noh")]["text"] == "FAILED t=0.25"
+    assert cells[("pu", "noh")]["text"] == "ran err 0.123" and cells[("pu", "blast2")]["text"] == "WRONG energy_drift 0.2"
+    assert [c for row in table["rows"] if row["scheme"] == "du" for c in row["cells"]][1] is None  # no du blast2
     assert failure_lines(ordered) == ["noh/du/wendland-c2: failed check: health check: u negative at t = 0.25",
                                       "blast2/pu/wendland-c2: wrong answer: energy_drift 0.2 > 0.01"]
 
