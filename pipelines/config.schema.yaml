@@ -32,6 +32,11 @@ properties:
   kernels: {type: array, items: {type: string}, minItems: 1}
   eta: {type: number, exclusiveMinimum: 0}
   threads: {$ref: "#/definitions/positive_int"}
+  threads_by_n:
+    description: "label side -> threads, e.g. {64: 16, 128: 64} (pipelines/resources.smk)"
+    type: [object, "null"]
+    additionalProperties: {$ref: "#/definitions/positive_int"}
+  cost_calibration: {type: [string, "null"], description: "the cost model's calibration file"}
   tests:
     type: [object, "null"]
     additionalProperties: false
@@ -53,6 +58,15 @@ properties:
       jitter: {type: number, minimum: 0}
       seed: {type: integer, minimum: 0}
       scheme: {type: [string, "null"]}
+      tile:
+        description: "sizes built by tiling a base glass (ics glass-tile), or null"
+        type: [object, "null"]
+        additionalProperties: false
+        required: [sizes, base, relax_crossings]
+        properties:
+          sizes: {$ref: "#/definitions/label_list"}
+          base: {$ref: "#/definitions/positive_int"}
+          relax_crossings: {type: number, exclusiveMinimum: 0}
   evrard_reference:
     type: object
     additionalProperties: false
