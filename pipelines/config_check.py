@@ -8,6 +8,7 @@ plan of jobs for a scheme that does not exist.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -67,7 +68,9 @@ def one_line(error: Any) -> str:
         known = sorted(schema.get("properties") or []) + sorted(schema.get("patternProperties") or [])
         extra = sorted(set(error.instance) - set(schema.get("properties") or {}))
         where = "" if key == "(top level)" else f" under {key}"
-        return f"config: unknown key {', '.join(map(repr, extra))}{where} (known: {', '.join(known)})"
+        near = difflib.get_close_matches(str(extra[0]), known, n=1) if extra else []
+        hint = f"did you mean {near[0]}? " if near else ""
+        return f"config: unknown key {', '.join(map(repr, extra))}{where} ({hint}known: {', '.join(known)})"
     if error.validator == "required":
         return f"config {key}: {error.message}"
     if error.validator in ("oneOf", "anyOf") and error.context:

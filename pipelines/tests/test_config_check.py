@@ -34,7 +34,7 @@ def test_the_repository_configs_are_valid(name):
 @pytest.mark.parametrize("change, expected", [
     ({"threads": "abc"}, "config threads: 'abc' is not allowed (integer >= 1)"),
     ({"threads": 0}, "config threads: 0 is not allowed (integer >= 1)"),
-    ({"thread": 2}, "config: unknown key 'thread' (known: engine, eta,"),
+    ({"thread": 2}, "config: unknown key 'thread' (did you mean threads? known: cost_calibration, engine,"),
     ({"glass": {"mode": "slow"}}, "config glass.mode: 'slow' is not allowed (one of fast, faithful)"),
     ({"tests": {"sedov": {"n": [0]}}}, "config tests.sedov.n.0: 0 is not allowed (integer >= 1)"),
     ({"tests": {"kh": {"n": [8]}}}, "config: unknown key 'kh' under tests (known: ^(sedov|gresho|sod|evrard)$)"),
