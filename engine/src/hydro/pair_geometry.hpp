@@ -17,7 +17,7 @@ struct DensityPair {
 };
 
 // Symmetric pair with r_ij < max(H_i, H_j); evaluated once for each active side, or once per
-// pair for schemes with a PairShare (sim/simulation_symmetric_force.hpp).
+// pair for schemes with a PairShare (sim/force_loop.hpp).
 struct ForcePair {
   Vec3 dx;  // x_i - x_j
   double r;

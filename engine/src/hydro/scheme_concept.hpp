@@ -3,7 +3,7 @@
 // fails to compile here, with the concept's name.
 // Optional, detected by the engine: PairShare with receive_pair, ForceSource with force_source,
 // and force_batch (each pair of active particles evaluated once, a chunk of partners at a time;
-// sim/simulation_symmetric_force.hpp).
+// sim/force_loop.hpp).
 // A scheme with has_gradient_loop provides GradientSums with gradient_begin, gradient_pair and
 // gradient_finish: the loop sums into that local object, not into the particle (see gizmo_common.hpp).
 // gradient_pair reads a neighbour through its GradientSource (from gradient_source), which the

@@ -1,0 +1,174 @@
+#pragma once
+// ForceLoop<S, K>: the hydrodynamic force loop of the active particles (docs/physics.md 2), after
+// S::prepare_force. Schemes whose pair force is antisymmetric and costly (GIZMO's Riemann flux;
+// they declare a PairShare) evaluate each pair of two active particles once: by its lower-index
+// particle, which adds its own side and leaves the partner's share in its work block's share
+// array; every active particle then takes the shares of all blocks, in block order. The active
+// leaves are cut into a fixed number of contiguous blocks (at least 8, more only with more
+// threads), so the sums do not depend on the thread count up to 8 threads or on the schedule.
+// Both sides agree on which pairs are in range because separations are exactly antisymmetric.
+#include <omp.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "diagnostics/run_summary.hpp"
+#include "hydro/force_pair_batch.hpp"
+#include "hydro/pair_geometry.hpp"
+#include "hydro/scheme_concept.hpp"
+#include "neighbours/neighbour_search.hpp"
+#include "time/stepper.hpp"
+
+namespace arena {
+
+// Per work block and particle, what a symmetric force loop's pairs left for partners (schemes with
+// a PairShare only).
+template <class S>
+struct SharesOf {
+  using type = std::monostate;
+};
+template <class S>
+requires requires { typename S::PairShare; }
+struct SharesOf<S> {
+  using type = std::vector<std::vector<typename S::PairShare>>;
+};
+
+template <Scheme S, kernels::Kernel K>
+class ForceLoop {
+ public:
+  using Part = typename S::Part;
+  using Search = NeighbourSearch<Part, K>;
+  static constexpr bool symmetric = requires { typename S::PairShare; };
+
+  // The caller has refitted the tree with the partner states and chosen the neighbour source
+  // for margin 1.
+  void run(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
+           const typename S::Params& params, RunSummary& summary) {
+    const auto start = omp_get_wtime();
+    const double dt_factor = stepper.timeline().time_base();
+    const auto& leaves = stepper.active_leaves();
+    const auto& nodes = search.tree().nodes();
+#pragma omp parallel for schedule(static)
+    for (std::size_t l = 0; l < leaves.size(); ++l) {
+      const TreeNode& node = nodes[leaves[l]];
+      for (auto i = node.begin; i < node.end; ++i)
+        if (stepper.is_active(parts[i])) S::prepare_force(parts[i], params, dt_factor * bin_step(parts[i].time_bin));
+    }
+    std::uint64_t pairs = 0;
+    if constexpr (symmetric) {
+      pairs = run_symmetric(parts, search, stepper, params);
+    } else {
+#pragma omp parallel reduction(+ : pairs)
+      {
+        std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t l = 0; l < leaves.size(); ++l) {
+          const TreeNode& node =
+              search.walk_leaf(nodes[leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
+          for (auto i = node.begin; i < node.end; ++i)
+            if (stepper.is_active(parts[i])) pairs += force_particle(parts, search, params, i, hits);
+        }
+      }
+    }
+    summary.force_pairs += pairs;
+    summary.phases["force"] += omp_get_wtime() - start;
+  }
+
+ private:
+  static std::uint64_t force_particle(std::vector<Part>& parts, const Search& search, const typename S::Params& params,
+                                      std::uint32_t i, const std::vector<LeafHit>& hits) {
+    Part& pi = parts[i];
+    S::force_reset(pi);
+    const double hi_inv = 1.0 / pi.h;
+    const double Hi2 = search.support(i) * search.support(i);
+    const auto pairs =
+        search.for_each_force_partner(i, pi, hits, Search::skip_none, [&](std::uint32_t j, const Vec3& dx, double r2) {
+          const Part& pj = parts[j];
+          S::force_pair(pi, pj, force_pair_geometry<K>(dx, r2, hi_inv, Hi2, 1.0 / pj.h), params);
+        });
+    S::end_force(pi);
+    return pairs;
+  }
+
+  std::uint64_t run_symmetric(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
+                              const typename S::Params& params) {
+    const std::size_t blocks = std::max<std::size_t>(8, static_cast<std::size_t>(omp_get_max_threads()));
+    if (shares_.size() != blocks) shares_.assign(blocks, std::vector<typename S::PairShare>(parts.size()));
+    // The particle-index range each block's shares reach, so that a particle skips the others.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
+    const auto& active_leaves = stepper.active_leaves();
+    const auto& nodes = search.tree().nodes();
+    const std::size_t leaves = active_leaves.size();
+    force_sources_.resize(parts.size());
+    std::uint64_t pairs = 0;
+#pragma omp parallel reduction(+ : pairs)
+    {
+#pragma omp for schedule(static)
+      for (std::size_t j = 0; j < parts.size(); ++j) force_sources_[j] = S::force_source(parts[j]);
+      std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t b = 0; b < blocks; ++b) {
+        std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
+        for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
+          const TreeNode& node =
+              search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
+          for (auto i = node.begin; i < node.end; ++i)
+            if (stepper.is_active(parts[i]))
+              pairs += symmetric_particle(parts, search, stepper.now(), params, i, hits, shares_[b], lowest, highest);
+        }
+        reach[b] = {lowest, highest};
+      }
+      // (implicit barrier: every share is written)
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t l = 0; l < leaves; ++l) {
+        const TreeNode& node = nodes[active_leaves[l]];
+        for (auto i = node.begin; i < node.end; ++i) {
+          Part& p = parts[i];
+          if (!stepper.is_active(p)) continue;
+          for (std::size_t b = 0; b < blocks; ++b)
+            if (i >= reach[b].first && i <= reach[b].second) S::receive_pair(p, shares_[b][i]);
+          S::end_force(p);
+        }
+      }
+    }
+    return pairs;
+  }
+
+  template <class Share>
+  std::uint64_t symmetric_particle(std::vector<Part>& parts, const Search& search, IntegerTime now,
+                                   const typename S::Params& params, std::uint32_t i, const std::vector<LeafHit>& hits,
+                                   std::vector<Share>& shares, std::uint32_t& lowest, std::uint32_t& highest) {
+    Part& pi = parts[i];
+    S::force_reset(pi);
+    const double hi_inv = 1.0 / pi.h;
+    const double Hi2 = search.support(i) * search.support(i);
+    // The partners go to the scheme in chunks (hydro/force_pair_batch.hpp), for its SIMD lanes.
+    ForcePairBatch batch;
+    auto flush = [&] {
+      batch.geometry<K>(hi_inv, Hi2);
+      S::force_batch(pi, parts.data(), force_sources_.data(), batch, params, shares.data());
+      batch.n = 0;
+    };
+    // j evaluates a pair of two active particles with j < i, and leaves i's share.
+    auto evaluated_by_j = [&](std::uint32_t j, const PartnerState& pj) { return (pj.end == now) & (j <= i); };
+    const auto pairs =
+        search.for_each_force_partner(i, pi, hits, evaluated_by_j, [&](std::uint32_t j, const Vec3& dx, double r2) {
+          const auto& pj = search.partner(j);
+          const bool j_active = pj.end == now;
+          lowest = std::min(lowest, j_active ? j : lowest), highest = std::max(highest, j_active ? j : highest);
+          batch.add(j, j_active, dx, r2, pj.h_inv);
+          if (batch.full()) flush();
+        });
+    if (batch.n > 0) flush();
+    return pairs;
+  }
+
+  std::vector<ForceSourceOf<S>> force_sources_;  // per particle: filled as the symmetric loop starts
+  typename SharesOf<S>::type shares_;            // per work block, the shares its pairs left for partners
+};
+
+}  // namespace arena

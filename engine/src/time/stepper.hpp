@@ -1,0 +1,277 @@
+#pragma once
+// Stepper<S, K>: the individual time steps of docs/physics.md 3.1-3.5. It owns the integer
+// timeline (now, and the time the particles are drifted to), each leaf's smallest bin, and who is
+// active; it kicks, drifts, chooses the next bins and applies the limiter. The particles and the
+// tree are the caller's.
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/errors.hpp"
+#include "diagnostics/format_number.hpp"
+#include "hydro/scheme_concept.hpp"
+#include "neighbours/tree.hpp"
+#include "restart/restart_file.hpp"
+#include "sim/run_config.hpp"
+#include "time/timeline.hpp"
+
+namespace arena {
+
+template <Scheme S, kernels::Kernel K>
+class Stepper {
+ public:
+  using Part = typename S::Part;
+
+  explicit Stepper(const RunConfig& config)
+      : config_(config),
+        timeline_{config.time_begin, config.time_end},
+        log_volume_change_(std::log(config.max_volume_change)) {}
+
+  const Timeline& timeline() const { return timeline_; }
+  IntegerTime now() const { return ti_current_; }
+  double time() const { return timeline_.time(ti_current_); }
+  bool finished() const { return ti_current_ >= max_ticks; }
+  IntegerTime drifted_to() const { return ti_drift_; }
+
+  bool is_active(const Part& p) const { return arena::end_of_step(p) == ti_current_; }
+  // The active leaves, and the active particles in leaf order (collect_active).
+  const std::vector<std::int32_t>& active_leaves() const { return active_leaves_; }
+  const std::vector<std::uint32_t>& active() const { return active_; }
+  std::size_t active_count() const { return active_count_; }
+
+  // Per leaf its smallest time bin: after every tree build.
+  void index_leaves(const NeighbourTree& tree, const std::vector<Part>& parts) {
+    leaf_min_bin_.assign(tree.nodes().size(), 0);
+    for (const auto leaf : tree.leaves()) update_leaf_min_bin(tree, parts, leaf);
+  }
+
+  // The next time any particle ends its step: the next multiple of the smallest step of a leaf.
+  IntegerTime next_sync_time(const NeighbourTree& tree) const {
+    IntegerTime next = max_ticks;
+    for (const auto leaf : tree.leaves()) {
+      const IntegerTime step = bin_step(leaf_min_bin_[leaf]);
+      if (step > 0) next = std::min(next, (ti_current_ / step + 1) * step);
+    }
+    return next;
+  }
+  void advance_to(IntegerTime ti) { ti_current_ = ti; }
+
+  // The active leaves, and the active particles in leaf order. Returns their number.
+  std::size_t collect_active(const NeighbourTree& tree, const std::vector<Part>& parts) {
+    active_leaves_.clear();
+    active_.clear();
+    for (const auto leaf : tree.leaves()) {
+      if (!bin_active(leaf_min_bin_[leaf])) continue;
+      const auto& node = tree.nodes()[leaf];
+      const std::size_t before = active_.size();
+      for (auto i = node.begin; i < node.end; ++i)
+        if (is_active(parts[i])) active_.push_back(i);
+      if (active_.size() > before) active_leaves_.push_back(leaf);
+    }
+    active_count_ = active_.size();
+    return active_count_;
+  }
+
+  // Drifts every particle to tick ti. For the tree's upkeep, `moved_far(i, x)` says whether
+  // particle i now at x moved far from the tree's build; returns whether any did and the largest
+  // displacement.
+  struct Drift {
+    bool moved_far = false;
+    double max_displacement = 0;
+  };
+  template <class MovedFar>
+  Drift drift(std::vector<Part>& parts, IntegerTime ti, const Box& box, MovedFar&& moved_far) {
+    if (ti == ti_drift_) return {};
+    const double dt = timeline_.duration(ti - ti_drift_);
+    bool moved = false;
+    double speed2 = 0;
+#pragma omp parallel for schedule(static) reduction(|| : moved) reduction(max : speed2)
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      Part& p = parts[i];
+      p.x += p.v_full * dt;
+      S::drift(p, dt);
+      box.wrap(p.x);
+      moved = moved || moved_far(i, p.x);
+      speed2 = std::max(speed2, norm2(p.v_full));
+    }
+    ti_drift_ = ti;
+    return {moved, std::sqrt(speed2) * dt};
+  }
+
+  // Kick2 closes the step now ending for the active particles, then their predicted values
+  // restart from the kicked ones.
+  void close_steps(std::vector<Part>& parts) {
+    const double tb = timeline_.time_base();
+    const auto n = static_cast<std::int64_t>(active_.size());
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < n; ++k) {
+      Part& p = parts[active_[k]];
+      kick(p, 0.5 * bin_step(p.time_bin) * tb);
+      S::reset_predicted(p);
+    }
+  }
+
+  // The new steps of the active particles: their bins (throws NumericalError when one needs a
+  // step below dt_min), the limiter, kick1, each leaf's smallest bin. `remember(j, p)` sees every
+  // particle the limiter wakes before it changes. `gravity` (may be null) bounds the steps too.
+  template <class Search, class Gravity, class Remember>
+  void open_steps(std::vector<Part>& parts, const typename S::Params& params, const Search& search,
+                  const Gravity* gravity, Remember&& remember) {
+    const double tb = timeline_.time_base();
+    const auto& active = active_;
+    const auto n = static_cast<std::int64_t>(active.size());
+    // The first particle (in active order) whose step is too small is the one reported.
+    std::int64_t first_small = n;
+    TimeBin global_bin = max_time_bin;
+#pragma omp parallel for schedule(static) reduction(min : first_small, global_bin)
+    for (std::int64_t k = 0; k < n; ++k) {
+      Part& p = parts[active[k]];
+      const double dt = candidate_timestep(p, params, gravity);
+      if (dt < config_.dt_min || bin_for_ticks(static_cast<IntegerTime>(dt / tb)) < 1) {
+        first_small = std::min(first_small, k);
+        continue;
+      }
+      p.time_bin = new_bin(p, dt);
+      p.ti_begin = ti_current_;
+      global_bin = std::min(global_bin, p.time_bin);
+    }
+    if (first_small < n) {
+      const Part& p = parts[active[first_small]];
+      throw NumericalError("time step: particle " + std::to_string(p.id) +
+                           " needs dt = " + format_number(candidate_timestep(p, params, gravity)) +
+                           " below dt_min = " + format_number(config_.dt_min) + " at t = " + format_number(time()));
+    }
+    std::vector<std::uint32_t> woken;
+    if (config_.global_timestep)
+      for (auto& p : parts) p.time_bin = global_bin;
+    else if (config_.timestep_limiter)
+      woken = wake_up_neighbours(parts, search, remember);
+      // Kick1 opens the new step of the active particles (woken mid-step ones were kicked already).
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < n; ++k) kick(parts[active[k]], 0.5 * bin_step(parts[active[k]].time_bin) * tb);
+    // Bins changed only in the leaves of the active and woken particles.
+    const NeighbourTree& tree = search.tree();
+    if (config_.global_timestep) {
+      for (const auto leaf : tree.leaves()) update_leaf_min_bin(tree, parts, leaf);
+    } else {
+      for (const auto leaf : active_leaves_) update_leaf_min_bin(tree, parts, leaf);
+      for (const auto i : woken) update_leaf_min_bin(tree, parts, search.leaf_of(i));
+    }
+  }
+
+  // ---- restart --------------------------------------------------------------------------------
+  void save(RestartWriter& out) const {
+    out.put(ti_current_), out.put(ti_drift_), out.put<std::uint64_t>(active_count_);
+  }
+  void restore(RestartReader& in) {
+    ti_current_ = in.get<IntegerTime>(), ti_drift_ = in.get<IntegerTime>();
+    active_count_ = in.get<std::uint64_t>();
+  }
+
+ private:
+  // A particle of bin b is active exactly at the multiples of its step, so a leaf holds active
+  // particles exactly when its smallest bin is active: most leaves are skipped without a scan.
+  bool bin_active(TimeBin bin) const { return bin <= 0 || ti_current_ % bin_step(bin) == 0; }
+
+  void update_leaf_min_bin(const NeighbourTree& tree, const std::vector<Part>& parts, std::int32_t leaf) {
+    TimeBin min_bin = max_time_bin;
+    for (auto i = tree.nodes()[leaf].begin; i < tree.nodes()[leaf].end; ++i)
+      min_bin = std::min(min_bin, parts[i].time_bin);
+    leaf_min_bin_[leaf] = min_bin;
+  }
+
+  template <class Gravity>
+  double candidate_timestep(const Part& p, const typename S::Params& params, const Gravity* gravity) const {
+    double dt = S::timestep(p, params, config_.cfl, K::gamma);
+    if (p.dh_dt != 0) dt = std::min(dt, std::abs(log_volume_change_ / 3.0 * p.h / p.dh_dt));
+    if (gravity) dt = std::min(dt, gravity->timestep(p));
+    return std::min(dt, config_.dt_max);
+  }
+
+  TimeBin new_bin(const Part& p, double dt) const {
+    TimeBin bin = bin_for_ticks(static_cast<IntegerTime>(dt / timeline_.time_base()));
+    if (config_.timestep_limiter && p.min_ngb_bin > 0) bin = std::min<TimeBin>(bin, p.min_ngb_bin + 2);
+    if (p.time_bin > 0) {
+      bin = std::min<TimeBin>(bin, p.time_bin + 1);
+      if (bin > p.time_bin && ti_current_ % bin_step(bin) != 0) bin = p.time_bin;
+    }
+    return bin;
+  }
+
+  // Limiter (b): neighbours more than two bins above a particle starting a step are woken.
+  // Only particles whose force partners sat that high can need it. Returns the woken particles.
+  template <class Search, class Remember>
+  std::vector<std::uint32_t> wake_up_neighbours(std::vector<Part>& parts, const Search& search, Remember&& remember) {
+    std::vector<std::uint32_t> candidates;
+    for (const auto i : active_)
+      if (parts[i].max_ngb_bin + 1 > parts[i].time_bin + 2) candidates.push_back(i);
+    if (candidates.empty()) return {};
+    // Each candidate marks the smallest bin asked of each neighbour; the first mark collects it.
+    auto woken = search.collect_within_support(candidates, [&](std::uint32_t i, std::uint32_t j) {
+      const Part& pi = parts[i];
+      Part& pj = parts[j];
+      if (pj.time_bin <= pi.time_bin + 2) return false;
+      std::atomic_ref<int> wake(pj.wake_bin);
+      int current = wake.load();
+      while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
+      }
+      return current == 0;  // this thread set the first mark
+    });
+    std::sort(woken.begin(), woken.end());  // the order threads marked them in is not fixed
+    const double tb = timeline_.time_base();
+    for (const auto j : woken) {
+      Part& p = parts[j];
+      remember(j, p);
+      const auto bin = static_cast<TimeBin>(p.wake_bin + 2);
+      p.wake_bin = 0;
+      if (bin >= p.time_bin) continue;
+      if (p.ti_begin == ti_current_) {
+        p.time_bin = bin;
+        continue;
+      }
+      // Mid-step: undo kick1, kick up to the start of the new, shorter step containing now.
+      const IntegerTime old_step = bin_step(p.time_bin), step = bin_step(bin);
+      const IntegerTime k = (ti_current_ - p.ti_begin) / step + 1;
+      const IntegerTime new_begin = p.ti_begin + (k - 1) * step;
+      kick(p, -0.5 * old_step * tb);
+      kick(p, (new_begin - p.ti_begin) * tb);
+      p.time_bin = bin;
+      p.ti_begin = new_begin;
+      // Kick1 of the new step: mid-way through it if it began before now, else the normal one.
+      kick(p, 0.5 * step * tb);
+    }
+    return woken;
+  }
+
+  void kick(Part& p, double dt) const {
+    if (dt == 0) return;
+    S::kick(p, dt);
+    if (dt > 0 && config_.damping_time > 0) {
+      // Damped relaxation (glass making): a long damping time erases the lattice, a short final
+      // quench removes the residual motion.
+      const bool quench = config_.quench_damping_time > 0 && time() >= config_.quench_start_time;
+      const double factor = std::exp(-dt / (quench ? config_.quench_damping_time : config_.damping_time));
+      if constexpr (requires { S::damp(p, factor); })
+        S::damp(p, factor);  // schemes that evolve momentum damp it
+      else
+        p.v_full *= factor;
+    }
+  }
+
+  RunConfig config_;
+  Timeline timeline_;
+  double log_volume_change_;
+  IntegerTime ti_current_ = 0, ti_drift_ = 0;
+  std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
+  std::vector<std::int32_t> active_leaves_;
+  std::vector<std::uint32_t> active_;
+  std::size_t active_count_ = 0;
+};
+
+}  // namespace arena
