@@ -11,6 +11,8 @@ They glue the stages together and keep failure handling out of shell one-liners:
   a crash or a run killed at the limit still leaves a ``run_summary.json`` (status "failed"; a
   timeout also ``"timeout": true`` and the last time statistics.txt reached) and exits 0, so the
   report can show it; exit 1 (bad input) and, with ``--strict``, any failure fail the command.
+  A run stopped by SIGTERM (exit 3, a restart file written) exits 3, and the next run-engine of
+  the same inputs continues it with ``--restart`` (pipelines/continuation.py).
 - ``final-snapshot``: print the path of a run's last snapshot.
 - ``score``: ``analysis score`` for a good run, a "failed" record for a failed one, plus the
   pipeline's fields (label, variant, scan parameter and value, status, reason, threads).
@@ -30,6 +32,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from pipelines.continuation import INTERRUPTED, EngineControl, RestartPoint
 from pipelines.core_slots import CoreSlots
 from toolbox.atomic import write_json
 from toolbox.engine import STAMP_MODES, refresh_stamp
@@ -79,38 +82,59 @@ def cmd_run_engine(args: argparse.Namespace) -> int:
     """Run the engine with output_dir = the run directory (see the module doc for exit codes)."""
     run_dir = Path(args.out_dir).resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
-    for old in list(run_dir.glob("*.hdf5")) + [run_dir / "run_summary.json", run_dir / "statistics.txt"]:
-        if old.exists() and old.resolve() != Path(args.params).resolve():
-            old.unlink()
+    point = RestartPoint(run_dir, args.arena, args.params, args.set or [], args.threads)
+    resume = point.prepare()  # ["--restart", DIR] when a stopped run of these inputs can continue
+    if not resume:
+        for old in list(run_dir.glob("*.hdf5")) + [run_dir / "run_summary.json", run_dir / "statistics.txt"]:
+            if old.exists() and old.resolve() != Path(args.params).resolve():
+                old.unlink()
     cmd = ([] if args.nice is None else ["nice", "-n", str(args.nice)]) + [
         args.arena, "run", args.params, "--threads", str(args.threads),
-        "--set", f"Snapshots.output_dir={run_dir}"]
+        "--set", f"Snapshots.output_dir={run_dir}", *resume]
     for s in args.set or []:
         cmd += ["--set", s]
     print("run-engine:", " ".join(cmd), flush=True)
     start = time.monotonic()
+    control = EngineControl()  # SIGTERM -> the engine; a batch job script's handshake
     with (slots := CoreSlots(args.threads)) as cpus:
         note = " (fewer CPUs than threads: shared)" if slots.shared else ""
         print(f"run-engine: on CPUs {','.join(map(str, cpus))}{note}", flush=True)
         # `nice` execs the engine, so the child is the engine itself: the timeout kills it and
         # nothing else, and a Ctrl-C of the pipeline (its process group) still reaches it.
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.Popen(cmd, preexec_fn=lambda: os.sched_setaffinity(0, cpus))
-        try:
-            code = proc.wait(timeout=args.timeout)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-            code = None
+        if control.stop_requested():
+            print("run-engine: asked to stop before the engine started", flush=True)
+            code = INTERRUPTED
+        else:
+            proc = subprocess.Popen(cmd, preexec_fn=lambda: os.sched_setaffinity(0, cpus))
+            with control.running(proc):
+                try:
+                    code = proc.wait(timeout=args.timeout)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
+                    code = None
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    code = control.finish(code)  # a death by SIGTERM is an interruption (exit 3)
     wall = time.monotonic() - start
     # The engine's CPU seconds (user + system): on a shared, loaded machine its wall time says
     # little, its core-seconds are what the cost model calibrates on (pipelines/cost_model.py).
+    # A continued run adds the seconds of its earlier parts.
+    cpu = {"user_seconds": 0.0, "system_seconds": 0.0, "segments": 0}
+    if resume and (run_dir / ENGINE_CPU_FILE).exists():
+        cpu.update({"segments": 1, **json.loads((run_dir / ENGINE_CPU_FILE).read_text(encoding="utf-8"))})
     write_json(run_dir / ENGINE_CPU_FILE, {
-        "user_seconds": after.ru_utime - before.ru_utime,
-        "system_seconds": after.ru_stime - before.ru_stime,
-        "threads": args.threads, "exit_code": proc.returncode,
+        "user_seconds": cpu["user_seconds"] + after.ru_utime - before.ru_utime,
+        "system_seconds": cpu["system_seconds"] + after.ru_stime - before.ru_stime,
+        "segments": cpu["segments"] + 1,
+        "threads": args.threads, "exit_code": code,
         "load_average": list(os.getloadavg())})
+    if code == INTERRUPTED:  # not a result: the next run-engine of this run continues it
+        point.stopped()
+        print(f"run-engine: exit code 3, stopped; a restart file is in {point.restart_dir}", flush=True)
+        return INTERRUPTED
+    if code in (0, 1, 2, None):  # finished, failed for real, timed out: nothing to continue
+        point.discard()  # (a killed run keeps its periodic restart file for the next attempt)
     if code is None:
         print(f"run-engine: timeout after {args.timeout:g} s", flush=True)
         if args.strict:

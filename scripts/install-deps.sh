@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(build-essential cmake git pkg-config libhdf5-dev libyaml-cpp-dev libspdlog-dev libcli11-dev
           libgtest-dev googletest python3-h5py python3-numpy python3-scipy python3-matplotlib python3-pytest
-          python3-yaml python3-jsonschema python3-jinja2 python3-pyflakes snakemake chromium)
+          python3-yaml python3-jsonschema python3-jinja2 python3-pyflakes snakemake chromium
+          slurm-wlm munge)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

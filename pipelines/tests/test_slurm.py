@@ -1,0 +1,353 @@
+"""The study pipeline on a real SLURM scheduler (profiles/slurm), on a single-node cluster on localhost.
+
+The module starts its own cluster from Debian's slurm-wlm and munge (scripts/slurm/local_cluster.sh:
+its own slurm.conf, munge key, munged, slurmctld and slurmd in a temporary directory) and stops the
+three daemons by their PIDs at the end. Skipped only when those binaries are absent.
+
+- The tiny study (configs/tiny.yaml) runs through `--profile profiles/slurm`, every job (each engine
+  run included) its own SLURM job, side by side with a local run of the same study; the two
+  scores.csv agree bit for bit in every L1 column and in every run's status.
+- While it runs, one engine job (the du 16^3 glass relaxation, a strict run whose statistics.txt is a
+  declared output) gets an early SIGTERM (`scancel --batch --signal=TERM`, the way SLURM delivers
+  the time-limit warning of --signal=B:TERM@...): it writes a restart file, exits 3, the job requeues
+  itself and the engine continues with --restart. Its glass, final snapshot and statistics.txt are
+  bit-identical to the local run's.
+- A job longer than the partition's time limit (MaxTime = 1 minute) is signalled by SLURM, continues
+  in the next allocation of the same job, and ends bit-identical to an uninterrupted run.
+- A glass relaxation that fails numerically (exit 2) fails its SLURM job, is reported failed by
+  Snakemake and is neither requeued nor resubmitted; the deliberately failing run of tiny.yaml
+  (exit 2, a result) ran once and is scored "failed" as in the local run.
+- The scheduler overhead per job (submission to Snakemake seeing it finished, minus the rule's own
+  time) is printed.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import time
+from datetime import datetime
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+ARENA = ROOT / "build" / "bin" / "arena"
+SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
+CLUSTER_SCRIPT = ROOT / "scripts" / "slurm" / "local_cluster.sh"
+PROFILE = ROOT / "profiles" / "slurm"
+SBIN = os.pathsep.join([os.environ.get("PATH", ""), "/usr/sbin", "/sbin"])
+NEEDED = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scontrol", "scancel", "sinfo")
+MISSING = [b for b in NEEDED if shutil.which(b, path=SBIN) is None]
+STUDY_TIMEOUT = 2400  # seconds, the tiny study through the scheduler
+
+pytestmark = [
+    pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)"),
+    pytest.mark.skipif(bool(MISSING), reason="SLURM binaries absent (apt-get install slurm-wlm munge): "
+                       + ", ".join(MISSING)),
+]
+
+
+# --------------------------------------------------------------------------- helpers
+def _private_config(tmp: Path, name: str, **changes) -> Path:
+    schemes = tmp / "schemes"
+    if not schemes.exists():
+        shutil.copytree(ROOT / "configs" / "schemes", schemes)
+    cfg = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
+    cfg["scheme_dir"] = str(schemes)
+    cfg["engine"] = dict(cfg.get("engine") or {}, build=False)
+    cfg.update(changes)
+    path = tmp / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return path
+
+
+def _snakemake_cmd(workdir: Path, configfile: Path, *args: str) -> list[str]:
+    return [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir),
+            "--configfile", str(configfile), *args]
+
+
+def _scontrol_job(env: dict, jobid: str) -> dict[str, str]:
+    out = subprocess.run(["scontrol", "-o", "show", "job", jobid], capture_output=True, text=True,
+                         env=env).stdout
+    return dict(re.findall(r"(\w+)=(\S*)", out))
+
+
+def _slurm_jobs(workdir: Path, rule: str) -> dict[str, str]:
+    """{wildcard label: SLURM job id} of the jobs of one rule, from their log names."""
+    jobs = {}
+    for log in (workdir / "logs" / "slurm" / rule).glob("*.log"):
+        label, jobid = log.name[:-len(".log")].rsplit(".", 1)
+        jobs[label] = jobid
+    return jobs
+
+
+def _scores(path: Path) -> dict[tuple, dict[str, str]]:
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    return {(r["test"], r["scheme"], r["kernel"], r["n"], r["variant"]): r for r in rows}
+
+
+def _same_hdf5(a: Path, b: Path) -> None:
+    """Every dataset and attribute of two snapshots equal, bit for bit, but the run directory.
+
+    (/Parameters records Snapshots.output_dir, which names each study's own directory.)"""
+    import h5py
+    import numpy as np
+
+    def walk(fa, fb, where):
+        assert sorted(fa.keys()) == sorted(fb.keys()), where
+        assert sorted(fa.attrs.keys()) == sorted(fb.attrs.keys()), where
+        for k in fa.attrs:
+            if where == "/Parameters" and k == "Snapshots:output_dir":
+                continue
+            va, vb = np.asarray(fa.attrs[k]), np.asarray(fb.attrs[k])
+            assert va.dtype == vb.dtype and va.tobytes() == vb.tobytes(), f"{where}@{k}"
+        for k in fa:
+            if isinstance(fa[k], h5py.Group):
+                walk(fa[k], fb[k], f"{where}/{k}")
+            else:
+                da, db = fa[k][()], fb[k][()]
+                assert np.asarray(da).dtype == np.asarray(db).dtype, f"{where}/{k}"
+                assert np.asarray(da).tobytes() == np.asarray(db).tobytes(), f"{where}/{k} differs"
+
+    with h5py.File(a, "r") as fa, h5py.File(b, "r") as fb:
+        walk(fa, fb, "")
+
+
+def _master_timeline(log_text: str) -> dict[int, dict]:
+    """Per Snakemake job id: rule, benchmark file, submission and finish times, from the master log."""
+    jobs: dict[int, dict] = {}
+    stamp = None
+    block: dict = {}
+    for line in log_text.splitlines():
+        m = re.match(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$", line)
+        if m:
+            stamp = datetime.strptime(m.group(1), "%a %b %d %H:%M:%S %Y").timestamp()
+            block = {}
+            continue
+        if m := re.match(r"^(?:local)?rule (\w+):", line):
+            block["rule"] = m.group(1)
+        elif m := re.match(r"^\s+benchmark: (\S+)", line):
+            block["benchmark"] = m.group(1)
+        elif m := re.match(r"^Submitted job (\d+) with external jobid '(\d+)'", line):
+            jobs[int(m.group(1))] = dict(block, submitted=stamp, slurm_id=m.group(2))
+        elif (m := re.match(r"^Finished job (\d+)\.", line)) and int(m.group(1)) in jobs:
+            jobs[int(m.group(1))]["finished"] = stamp
+    return jobs
+
+
+# --------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A single-node SLURM cluster on localhost for this module."""
+    folder = tmp_path_factory.mktemp("slurm")
+    env = dict(os.environ, PATH=SBIN)
+    start = time.time()
+    proc = subprocess.run(["bash", str(CLUSTER_SCRIPT), "start", str(folder)], capture_output=True,
+                          text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    env["SLURM_CONF"] = str(folder / "slurm.conf")
+    print(f"local SLURM cluster up in {time.time() - start:.1f} s")
+    try:
+        yield {"dir": folder, "env": env}
+    finally:
+        subprocess.run(["bash", str(CLUSTER_SCRIPT), "stop", str(folder)], env=env, timeout=120)
+        for daemon in ("munged", "slurmctld", "slurmd"):
+            assert not (folder / "run" / f"{daemon}.pid").exists(), daemon
+
+
+@pytest.fixture(scope="module")
+def studies(cluster, tmp_path_factory):
+    """The tiny study twice, side by side: locally (--cores 2) and through the SLURM profile.
+
+    While the SLURM study runs, the du 16^3 glass job gets SIGTERM once its engine is stepping."""
+    local_dir = tmp_path_factory.mktemp("tiny_local")
+    slurm_dir = tmp_path_factory.mktemp("tiny_slurm")
+    local_cfg, slurm_cfg = _private_config(local_dir, "tiny"), _private_config(slurm_dir, "tiny")
+    cfg = yaml.safe_load(local_cfg.read_text())
+    env = cluster["env"]
+    start = time.time()
+    local = subprocess.Popen(_snakemake_cmd(local_dir, local_cfg, "--cores", "2"), cwd=local_dir,
+                             stdout=open(local_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
+    slurm = subprocess.Popen(_snakemake_cmd(slurm_dir, slurm_cfg, "--profile", str(PROFILE)), cwd=slurm_dir,
+                             env=env, stdout=open(slurm_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
+    glass_run = slurm_dir / "results" / cfg["study"] / "glass" / "du" / "wendland-c2" / "n16"
+    signalled = None
+    try:
+        while slurm.poll() is None and time.time() - start < STUDY_TIMEOUT:
+            if signalled is None:
+                jobid = _slurm_jobs(slurm_dir, "glass").get("du.wendland-c2.16")
+                stats = glass_run / "statistics.txt"
+                if (jobid and stats.exists() and stats.stat().st_size > 0
+                        and list(Path(os.environ.get("TMPDIR", "/tmp")).glob(f"arena-job-{jobid}.*/engine.pid"))):
+                    subprocess.run(["scancel", "--batch", "--signal=TERM", jobid], env=env, check=True)
+                    signalled = jobid
+            time.sleep(0.1)
+        slurm.wait(timeout=max(1, STUDY_TIMEOUT - (time.time() - start)))
+        slurm_elapsed = time.time() - start
+        local.wait(timeout=STUDY_TIMEOUT)
+    finally:
+        for p in (local, slurm):
+            if p.poll() is None:
+                p.terminate()
+    slurm_out = (slurm_dir / "snakemake.out").read_text()
+    assert slurm.returncode == 0, slurm_out[-5000:]
+    assert local.returncode == 0, (local_dir / "snakemake.out").read_text()[-5000:]
+    return {"cfg": cfg, "local": local_dir, "slurm": slurm_dir, "signalled": signalled,
+            "slurm_out": slurm_out, "elapsed": slurm_elapsed, "env": env}
+
+
+# --------------------------------------------------------------------------- tests
+def test_tiny_study_scores_match_a_local_run_bit_for_bit(studies):
+    study = studies["cfg"]["study"]
+    local = _scores(studies["local"] / "results" / study / "scores.csv")
+    slurm = _scores(studies["slurm"] / "results" / study / "scores.csv")
+    assert set(local) == set(slurm)
+    l1_columns = [c for c in next(iter(local.values())) if c.startswith("l1_")]
+    assert l1_columns
+    for key in local:
+        for col in l1_columns + ["status", "steps", "particle_updates", "num_particles"]:
+            assert slurm[key][col] == local[key][col], (key, col, slurm[key][col], local[key][col])
+    assert sum(1 for r in local.values() if r["status"] == "failed") == 1  # tiny.yaml's dt_min run
+    print(f"tiny study through SLURM: {studies['elapsed']:.0f} s (side by side with the local run)")
+
+
+def test_every_engine_run_is_its_own_slurm_job(studies):
+    slurm_dir, env = studies["slurm"], studies["env"]
+    runs = _slurm_jobs(slurm_dir, "run")
+    glasses = _slurm_jobs(slurm_dir, "glass")
+    records = list((slurm_dir / "results" / studies["cfg"]["study"] / "scores").rglob("*.json"))
+    assert len(runs) == len(records)
+    ids = list(runs.values()) + list(glasses.values())
+    assert len(set(ids)) == len(ids)
+    for label, jobid in {**runs, **glasses}.items():
+        info = _scontrol_job(env, jobid)
+        assert info.get("JobState") == "COMPLETED", (label, info.get("JobState"))
+        assert info.get("NumCPUs") == str(studies["cfg"]["threads"]), (label, info.get("NumCPUs"))
+    # The deliberately failing run (exit 2 is a result: the rule succeeds) ran once, not requeued.
+    failing = [label for label in runs if "dt_min" in label]
+    assert len(failing) == 1
+    assert _scontrol_job(env, runs[failing[0]]).get("Restarts") == "0"
+
+
+def test_early_sigterm_continues_bit_identical(studies):
+    jobid = studies["signalled"]
+    assert jobid, "the du 16^3 glass job ended before the test could signal it"
+    env, study = studies["env"], studies["cfg"]["study"]
+    info = _scontrol_job(env, jobid)
+    assert info["JobState"] == "COMPLETED" and int(info["Restarts"]) >= 1, info
+    slurm_log = next((studies["slurm"] / "logs" / "slurm" / "glass").glob(f"du.wendland-c2.16.{jobid}.log")).read_text()
+    assert "requeueing this job to continue" in slurm_log and "engine exit 3" in slurm_log, slurm_log[-3000:]
+    rule_log = (studies["slurm"] / "logs" / study / "glass" / "du" / "wendland-c2" / "n16.log").read_text()
+    assert "--restart" in rule_log, rule_log[-3000:]  # the last allocation continued the run
+    rel = Path("results") / study / "glass" / "du" / "wendland-c2"
+    a, b = studies["local"] / rel, studies["slurm"] / rel
+    assert (a / "glass_16.hdf5").read_bytes() == (b / "glass_16.hdf5").read_bytes()
+    assert (a / "n16" / "statistics.txt").read_bytes() == (b / "n16" / "statistics.txt").read_bytes()
+    snaps_a = json.loads((a / "n16" / "run_summary.json").read_text())["snapshots"]
+    snaps_b = json.loads((b / "n16" / "run_summary.json").read_text())["snapshots"]
+    assert snaps_a[-1] == snaps_b[-1]
+    _same_hdf5(a / "n16" / snaps_a[-1], b / "n16" / snaps_b[-1])
+    assert not (b / "n16" / "restart").exists()  # a finished run leaves no restart files
+
+
+def test_scheduler_overhead_per_job(studies):
+    jobs = _master_timeline(studies["slurm_out"])
+    overheads = []
+    for job in jobs.values():
+        bench = studies["slurm"] / job["benchmark"] if job.get("benchmark") else None
+        if "finished" not in job or bench is None or not bench.exists():
+            continue
+        rows = bench.read_text().splitlines()
+        rule_seconds = float(rows[-1].split("\t")[0])
+        overheads.append(job["finished"] - job["submitted"] - rule_seconds)
+    assert len(overheads) >= 0.9 * len(jobs) and overheads
+    med, mean = statistics.median(overheads), statistics.fmean(overheads)
+    print(f"scheduler overhead per job over {len(overheads)} jobs: median {med:.1f} s, mean {mean:.1f} s, "
+          f"max {max(overheads):.1f} s (submission to Snakemake seeing the end, minus the rule's time)")
+    assert med < 120
+
+
+def test_numerical_failure_fails_the_job_without_resubmission(cluster, tmp_path):
+    """A glass relaxation that exits 2 (every particle at h_max at t = 0) fails; it is submitted once."""
+    config = _private_config(tmp_path, "tiny", study="tiny_fail", schemes=["du"], scan=[])
+    du = tmp_path / "schemes" / "du.yaml"
+    params = yaml.safe_load(du.read_text())
+    params["SPH"]["h_max"] = 0.01  # far below the N = 8 glass's h: the health check fails at once
+    du.write_text(yaml.safe_dump(params))
+    target = "results/tiny_fail/glass/du/wendland-c2/glass_8.hdf5"
+    proc = subprocess.run(_snakemake_cmd(tmp_path, config, "--profile", str(PROFILE), target), cwd=tmp_path,
+                          env=cluster["env"], capture_output=True, text=True, timeout=900)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out[-3000:]
+    assert "Error in rule glass" in out, out[-3000:]
+    assert len(re.findall(r"Submitted job \d+ with external jobid", out)) == 2  # grid, glass: no resubmission
+    jobs = _slurm_jobs(tmp_path, "glass")
+    assert list(jobs) == ["du.wendland-c2.8"]
+    info = _scontrol_job(cluster["env"], jobs["du.wendland-c2.8"])
+    assert info["JobState"] == "FAILED" and info["Restarts"] == "0", info
+    rule_log = (tmp_path / "logs" / "tiny_fail" / "glass" / "du" / "wendland-c2" / "n8.log").read_text()
+    assert "run-engine: exit code 2" in rule_log, rule_log[-2000:]
+    slurm_log = next((tmp_path / "logs" / "slurm" / "glass").glob("*.log")).read_text()
+    assert "engine exit 2" in slurm_log and "requeue" not in slurm_log, slurm_log[-2000:]
+
+
+def test_run_longer_than_the_time_limit_continues_bit_identical(studies, cluster, tmp_path):
+    """MaxTime = 1 minute; one engine run of about 100 s (sized from this machine's measured speed).
+
+    SLURM signals the job (--signal=B:TERM@1: between 29 and 59 s into each allocation, its
+    periodic check being 30 s), the engine stops with a restart file, the job requeues itself and
+    continues; the run ends bit-identical to the same run done locally without interruption."""
+    env, cfg = cluster["env"], studies["cfg"]
+    study = cfg["study"]
+    # Particle updates per second of this machine now, from the tiny study's 16^3 glass run.
+    glass = json.loads((studies["slurm"] / "results" / study / "glass" / "du" / "wendland-c2" / "n16"
+                        / "run_summary.json").read_text())
+    rate = glass["particle_updates"] / glass["wall_seconds"]
+    steps = max(2000, int(100 * rate / 8 ** 3))
+    dt_max = float(f"{0.05 / steps:.3g}")  # Sedov N = 8 to t = 0.05, every particle active every step
+    scan = {"parameter": "TimeIntegration.dt_max", "values": [dt_max], "tests": ["sedov"],
+            "schemes": ["du"], "n": [8]}
+    target = f"results/{study}/runs/sedov/du/wendland-c2/n8/TimeIntegration.dt_max={dt_max}/run_summary.json"
+    configs = {}
+    for name in ("local", "slurm"):
+        config = yaml.safe_load((studies[name] / "tiny.yaml").read_text())
+        config["scan"] = list(config.get("scan") or []) + [scan]
+        configs[name] = studies[name] / "tiny_limit.yaml"
+        configs[name].write_text(yaml.safe_dump(config, sort_keys=False))
+    profile = tmp_path / "profile"
+    shutil.copytree(PROFILE, profile)
+    settings = yaml.safe_load((profile / "settings.yaml").read_text())
+    settings.update(signal_seconds=1)
+    (profile / "settings.yaml").write_text(yaml.safe_dump(settings))
+    subprocess.run(["scontrol", "update", "PartitionName=debug", "MaxTime=1"], env=env, check=True)
+    try:
+        local = subprocess.Popen(_snakemake_cmd(studies["local"], configs["local"], "--cores", "1", target),
+                                 cwd=studies["local"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        proc = subprocess.run(_snakemake_cmd(studies["slurm"], configs["slurm"], "--profile", str(profile), target),
+                              cwd=studies["slurm"], env=env, capture_output=True, text=True, timeout=1800)
+        local_out = local.communicate(timeout=1800)[0]
+    finally:
+        subprocess.run(["scontrol", "update", "PartitionName=debug", "MaxTime=UNLIMITED"], env=env)
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-5000:]
+    assert local.returncode == 0, local_out[-3000:]
+    label = f"sedov.du.wendland-c2.8.TimeIntegration.dt_max_{dt_max}"
+    jobid = _slurm_jobs(studies["slurm"], "run")[label]
+    info = _scontrol_job(env, jobid)
+    assert info["JobState"] == "COMPLETED" and info["TimeLimit"] == "00:01:00", info
+    assert int(info["Restarts"]) >= 1, f"the run ended within one allocation ({steps} steps): {info}"
+    run = Path(target).parent
+    a = json.loads((studies["local"] / target).read_text())
+    b = json.loads((studies["slurm"] / target).read_text())
+    assert a["status"] == b["status"] == "ok" and a["steps"] == b["steps"] and a["snapshots"] == b["snapshots"]
+    for snap in a["snapshots"]:
+        _same_hdf5(studies["local"] / run / snap, studies["slurm"] / run / snap)
+    assert (studies["local"] / run / "statistics.txt").read_bytes() == (studies["slurm"] / run / "statistics.txt").read_bytes()
+    print(f"time-limit run: {a['steps']} steps, {int(info['Restarts']) + 1} allocations of at most 1 minute")
