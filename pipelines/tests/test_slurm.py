@@ -31,7 +31,7 @@ import shutil
 import statistics
 import subprocess
 import time
-from datetime import datetime
+from datetime import datetime, timezone
 from pathlib import Path
 
 import pytest
@@ -178,15 +178,17 @@ def studies(cluster, tmp_path_factory):
                              stdout=open(local_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
     slurm = subprocess.Popen(_snakemake_cmd(slurm_dir, slurm_cfg, "--profile", str(PROFILE)), cwd=slurm_dir,
                              env=env, stdout=open(slurm_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
-    glass_run = slurm_dir / "results" / cfg["study"] / "glass" / "du" / "wendland-c2" / "n16"
-    signalled = None
+    signalled, engine_seen = None, None
     try:
         while slurm.poll() is None and time.time() - start < STUDY_TIMEOUT:
             if signalled is None:
                 jobid = _slurm_jobs(slurm_dir, "glass").get("du.wendland-c2.16")
-                stats = glass_run / "statistics.txt"
-                if (jobid and stats.exists() and stats.stat().st_size > 0
-                        and list(Path(os.environ.get("TMPDIR", "/tmp")).glob(f"arena-job-{jobid}.*/engine.pid"))):
+                # run-engine writes engine.pid into the job's control directory once arena started;
+                # a second later arena has its SIGTERM handler (it installs it before reading input).
+                if jobid and engine_seen is None and list(
+                        Path(os.environ.get("TMPDIR", "/tmp")).glob(f"arena-job-{jobid}.*/engine.pid")):
+                    engine_seen = time.time()
+                if engine_seen is not None and time.time() - engine_seen > 1.0:
                     subprocess.run(["scancel", "--batch", "--signal=TERM", jobid], env=env, check=True)
                     signalled = jobid
             time.sleep(0.1)
@@ -258,21 +260,40 @@ def test_early_sigterm_continues_bit_identical(studies):
     assert not (b / "n16" / "restart").exists()  # a finished run leaves no restart files
 
 
+def _job_log_times(log: Path) -> tuple[float, float] | None:
+    """(start, end) of a job that ran in one allocation, from jobscript.sh's lines (UTC)."""
+    stamps = re.findall(r"^arena-job (\S+Z) job \S+ \(continuation (\d+)\): (start|done)", log.read_text(), re.M)
+    if len(stamps) != 2 or stamps[0][2] != "start" or stamps[1][2] != "done":
+        return None  # requeued (a continuation): not a measure of the per-job overhead
+    t = [datetime.strptime(s, "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=timezone.utc).timestamp() for s, _, _ in stamps]
+    return t[0], t[1]
+
+
 def test_scheduler_overhead_per_job(studies):
+    """Per job: the allocation's time beyond the rule's own (job script + Snakemake in the job),
+    and the master's view, submission to seeing the end, minus the rule's time (which adds the
+    wait for a free CPU: the tiny study submits 200 jobs at once to a 2-CPU node)."""
+    slurm_dir = studies["slurm"]
     jobs = _master_timeline(studies["slurm_out"])
-    overheads = []
+    in_job, seen = [], []
     for job in jobs.values():
-        bench = studies["slurm"] / job["benchmark"] if job.get("benchmark") else None
-        if "finished" not in job or bench is None or not bench.exists():
+        bench = slurm_dir / job["benchmark"] if job.get("benchmark") else None
+        logs = list((slurm_dir / "logs" / "slurm").glob(f"*/*.{job['slurm_id']}.log"))
+        if "finished" not in job or bench is None or not bench.exists() or len(logs) != 1:
             continue
-        rows = bench.read_text().splitlines()
-        rule_seconds = float(rows[-1].split("\t")[0])
-        overheads.append(job["finished"] - job["submitted"] - rule_seconds)
-    assert len(overheads) >= 0.9 * len(jobs) and overheads
-    med, mean = statistics.median(overheads), statistics.fmean(overheads)
-    print(f"scheduler overhead per job over {len(overheads)} jobs: median {med:.1f} s, mean {mean:.1f} s, "
-          f"max {max(overheads):.1f} s (submission to Snakemake seeing the end, minus the rule's time)")
-    assert med < 120
+        rule_seconds = float(bench.read_text().splitlines()[-1].split("\t")[0])
+        times = _job_log_times(logs[0])
+        if times is None:
+            continue
+        in_job.append(times[1] - times[0] - rule_seconds)
+        seen.append(job["finished"] - job["submitted"] - rule_seconds)
+    assert len(in_job) >= 0.9 * len(jobs) - 1, (len(in_job), len(jobs))
+    med = statistics.median(in_job)
+    print(f"scheduler overhead per job over {len(in_job)} jobs, in the allocation (job script + Snakemake "
+          f"in the job, 1-s stamps): median {med:.1f} s, mean {statistics.fmean(in_job):.1f} s, "
+          f"max {max(in_job):.1f} s; submission to Snakemake seeing the end, minus the rule's time "
+          f"(includes queueing for the node's 2 CPUs): median {statistics.median(seen):.0f} s")
+    assert 0 <= med < 120
 
 
 def test_numerical_failure_fails_the_job_without_resubmission(cluster, tmp_path):

@@ -39,7 +39,19 @@ pid_of() { [ -s "$dir/run/$1.pid" ] && cat "$dir/run/$1.pid"; }
 alive() { local pid; pid=$(pid_of "$1") && kill -0 "$pid" 2>/dev/null; }
 
 stop() {
-  # slurmd first (it ends its job steps), then the controller, then munge.
+  # Jobs first (slurmd leaves running jobs alone when it stops), then slurmd, the controller, munge.
+  if alive slurmctld; then
+    local jobs
+    jobs=$(SLURM_CONF=$dir/slurm.conf squeue -h -o %i 2>/dev/null || true)
+    if [ -n "$jobs" ]; then
+      # shellcheck disable=SC2086
+      SLURM_CONF=$dir/slurm.conf scancel $jobs 2>/dev/null || true
+      for _ in $(seq 150); do
+        [ -z "$(SLURM_CONF=$dir/slurm.conf squeue -h -o %i 2>/dev/null)" ] && break
+        sleep 0.2
+      done
+    fi
+  fi
   for daemon in slurmd slurmctld munged; do
     local pid
     pid=$(pid_of "$daemon") || continue
@@ -128,7 +140,7 @@ ReturnToService=2
 # Batch jobs may requeue themselves (profiles/slurm: a run stopped before its time limit continues).
 JobRequeue=1
 # Finished jobs stay visible to squeue/scontrol this long (there is no accounting database).
-MinJobAge=600
+MinJobAge=3600
 # Seconds between the time-limit signal (TERM) and KILL.
 KillWait=10
 SlurmctldTimeout=30
