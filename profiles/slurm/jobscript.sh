@@ -14,6 +14,10 @@
 set -u
 control=$(mktemp -d "${{TMPDIR:-/tmp}}/arena-job-${{SLURM_JOB_ID:-none}}.XXXXXX")
 export ARENA_ENGINE_CONTROL=$control
+# SLURM already gives each job its own CPUs; run-engine's per-CPU locks (pipelines/core_slots.py)
+# are then shared only by the jobs on this node, so a job never waits for a process outside SLURM
+# (it would not stop on the time-limit signal while it waits).
+export ARENA_CORE_LOCKS=${{ARENA_CORE_LOCKS:-${{TMPDIR:-/tmp}}/arena-cores-slurm-$(id -u)}}
 note() {{ echo "arena-job $(date -u +%FT%TZ) job ${{SLURM_JOB_ID:-?}} (continuation ${{SLURM_RESTART_COUNT:-0}}): $*"; }}
 
 on_term() {{
