@@ -25,7 +25,6 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 ARENA = ROOT / "build" / "bin" / "arena"
 PY = "/usr/bin/python3"
-TOOLS = ROOT / "pipelines" / "tools.py"
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
 
 
@@ -54,7 +53,7 @@ def sedov(tmp_path_factory) -> Path:
 
 
 def _runner(sedov: Path, out: Path, *extra: str, env=None) -> subprocess.Popen:
-    cmd = [PY, str(TOOLS), "run-engine", "--arena", str(ARENA), "--params", str(sedov / "params.yml"),
+    cmd = [PY, "-m", "pipelines.tools", "run-engine", "--arena", str(ARENA), "--params", str(sedov / "params.yml"),
            "--threads", "1", "--out-dir", str(out), "--set", "TimeIntegration.dt_max=5e-5", *extra]
     return subprocess.Popen(cmd, env=env or ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
