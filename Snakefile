@@ -9,6 +9,7 @@
 # Outputs: results/<study>/ (report/index.html, report.pdf, scores.csv), logs/<study>/.
 
 include: "pipelines/common.smk"
+include: "pipelines/resources.smk"  # threads, mem_mb, runtime of every rule (the cost model)
 include: "pipelines/build.smk"
 include: "pipelines/glass.smk"
 include: "pipelines/ics.smk"

@@ -30,6 +30,9 @@ if as_bool(CFG["engine"].get("build", True)) and engine_outdated():
         # No benchmark file: Snakemake counts it as an output, and its mtime went stale whenever
         # scripts/build.sh rebuilt the binary.
         threads: workflow.cores
+        resources:  # measured: 2.6 min on 2 cores from scratch (bench/study_time.md); g++ ~1 GB a job
+            mem_mb=lambda w, threads: 1024 * threads + 512,
+            runtime=60,
         shell:
             # touch: a source that no engine target compiles must not leave the binary "older
             # than its inputs" (the rule would then be planned again at every invocation).
@@ -47,6 +50,10 @@ rule engine_version:
         f"{LOGS}/engine_version.log",
     benchmark:
         f"{BENCH}/engine_version.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(lambda w: 1),
+        runtime=python_runtime(lambda w: 1),
     params:
         mode=STAMP_MODE,
     shell:

@@ -33,6 +33,10 @@ rule ic:
         f"{LOGS}/ics/{{test}}/{{scheme}}/{{kernel}}/n{{n}}.log",
     benchmark:
         f"{BENCH}/ics/{{test}}/{{scheme}}/{{kernel}}/n{{n}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(run_particles),
+        runtime=python_runtime(run_particles),
     params:
         command=lambda w, input: ic_command(w, input),
         eta=CFG["eta"],
@@ -48,5 +52,9 @@ rule evrard_reference:
         "logs/reference/evrard_{shells}.log",
     benchmark:
         "results/benchmarks/reference/evrard_{shells}.tsv"
+    threads: 1
+    resources:  # a 1D ODE solution on `shells` shells: priced as a job of that many particles
+        mem_mb=python_mem_mb(lambda w: int(w.shells)),
+        runtime=python_runtime(lambda w: int(w.shells)),
     shell:
         "{PY} -m analysis evrard-reference --shells {wildcards.shells} --out {output} > {log} 2>&1"

@@ -34,6 +34,10 @@ rule profile_figure:
         f"{LOGS}/figures/profile_{{test}}_{{kernel}}.log",
     benchmark:
         f"{BENCH}/figures/profile_{{test}}_{{kernel}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(largest_run_particles),
+        runtime=python_runtime(largest_run_particles),
     params:
         reference=lambda w, input: f"--reference {input.reference}" if w.test == "evrard" else "",
         prefix=lambda w: f"{FIG}/profile_{w.test}_{w.kernel}",
@@ -57,6 +61,10 @@ rule convergence_figure:
         f"{LOGS}/figures/convergence_{{test}}_{{kernel}}.log",
     benchmark:
         f"{BENCH}/figures/convergence_{{test}}_{{kernel}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(lambda w: len(RUNS)),
+        runtime=python_runtime(lambda w: len(RUNS)),
     params:
         prefix=lambda w: f"{FIG}/convergence_{w.test}_{w.kernel}",
         fiducial=lambda w: fiducial(w.test),
@@ -81,6 +89,10 @@ rule glass_figure:
         f"{LOGS}/figures/glass_energy_{{kernel}}_n{{n}}.log",
     benchmark:
         f"{BENCH}/figures/glass_energy_{{kernel}}_n{{n}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(lambda w: len(GLASSES)),
+        runtime=python_runtime(lambda w: len(GLASSES)),
     params:
         prefix=lambda w: f"{FIG}/glass_energy_{w.kernel}_n{w.n}",
         labels=lambda w: " ".join(s for s, k, g in GLASSES if k == w.kernel and g == int(w.n)),
@@ -120,6 +132,10 @@ rule report:
         f"{LOGS}/report.log",
     benchmark:
         f"{BENCH}/report.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(lambda w: len(RUNS) + len(GLASSES)),
+        runtime=python_runtime(lambda w: len(RUNS) + len(GLASSES)),
     params:
         outdir=f"{R}/report",
         fiducial=" ".join(f"{t}={fiducial(t)}" for t in TESTS),

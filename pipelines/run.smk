@@ -1,6 +1,7 @@
 # Stage "run": one engine run per (test, scheme, kernel, n, variant).
 #
-# Timing fairness: `threads:` is the run's OpenMP thread count, and Snakemake never schedules more
+# Timing fairness: `threads:` is the run's OpenMP thread count (`threads`, or `threads_by_n`;
+# threads, mem_mb and runtime come from the cost model, pipelines/resources.smk), and Snakemake never schedules more
 # threads than --cores, so with `--cores 2` and threads: 2 exactly one engine run executes at a
 # time. Where runs do go side by side (threads: 1, or a bigger machine), each holds its own CPUs:
 # run-engine takes `threads` CPUs nobody else holds (pipelines/core_slots.py, per-CPU locks shared
@@ -33,7 +34,10 @@ rule run:
         f"{LOGS}/runs/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.log",
     benchmark:
         f"{BENCH}/runs/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.tsv"
-    threads: THREADS
+    threads: engine_threads(_run_cost)
+    resources:
+        mem_mb=engine_mem_mb(_run_cost),
+        runtime=engine_runtime(_run_cost),
     params:
         sets=run_sets,
         rundir=lambda w: run_dir(w.test, w.scheme, w.kernel, w.n, w.variant),

@@ -23,6 +23,10 @@ rule score:
         f"{LOGS}/scores/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.log",
     benchmark:
         f"{BENCH}/scores/{{test}}/{{scheme}}/{{kernel}}/n{{n}}/{{variant}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(run_particles),
+        runtime=python_runtime(run_particles),
     params:
         reference=lambda w, input: f"--reference {input.reference}" if w.test == "evrard" else "",
         label=score_label,
@@ -44,5 +48,9 @@ rule scores_csv:
         f"{LOGS}/scores_csv.log",
     benchmark:
         f"{BENCH}/scores_csv.tsv"
+    threads: 1
+    resources:
+        mem_mb=python_mem_mb(lambda w: len(RUNS)),
+        runtime=python_runtime(lambda w: len(RUNS)),
     shell:
         "{PY} -m analysis collect-scores --records {input} --out {output} > {log} 2>&1"

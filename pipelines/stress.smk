@@ -70,6 +70,11 @@ def stress_targets():
     return [f"{SR}/matrix.csv", f"{SR}/matrix.png"] if STRESS_RUNS else []
 
 
+def stress_particles(w):
+    """Particles of a stress scene: its lattices' (the IC tools build on them), at least 64^3."""
+    return sum(n**3 for n in stress_grids(w.scene)) or 64**3
+
+
 def stress_ic_command(w):
     command = STRESS_SPECS[w.scene]["ic"]
     for n in stress_grids(w.scene):
@@ -94,6 +99,10 @@ if STRESS_RUNS:
             stress_grid_file("{n}"),
         log:
             f"{LOGS}/stress/grid/grid_{{n}}.log",
+        threads: 1
+        resources:
+            mem_mb=python_mem_mb(glass_particles),
+            runtime=python_runtime(glass_particles),
         params:
             jitter=SCFG["jitter"],
             seed=SCFG["seed"],
@@ -110,6 +119,10 @@ if STRESS_RUNS:
             params=f"{SR}/ics/{{scene}}/{{scheme}}/{{kernel}}/params.yml",
         log:
             f"{LOGS}/stress/ics/{{scene}}/{{scheme}}/{{kernel}}.log",
+        threads: 1
+        resources:
+            mem_mb=python_mem_mb(stress_particles),
+            runtime=python_runtime(stress_particles),
         params:
             command=stress_ic_command,
             eta=CFG["eta"],
@@ -131,6 +144,9 @@ if STRESS_RUNS:
         benchmark:
             f"{BENCH}/stress/runs/{{scene}}/{{scheme}}/{{kernel}}.tsv"
         threads: STRESS_THREADS
+        resources:  # the run is killed at the scene's timeout (pipelines/stress_tools.py)
+            mem_mb=lambda w: engine_mem_for(w.scheme, stress_particles(w)),
+            runtime=lambda w: int(SCFG["timeout"]) // 60 + RUNTIME_SLACK_MIN,
         params:
             sets=stress_sets,
             rundir=lambda w: stress_run_dir(w.scene, w.scheme, w.kernel),
@@ -149,6 +165,10 @@ if STRESS_RUNS:
             stress_record_file("{scene}", "{scheme}", "{kernel}"),
         log:
             f"{LOGS}/stress/records/{{scene}}/{{scheme}}/{{kernel}}.log",
+        threads: 1
+        resources:
+            mem_mb=python_mem_mb(stress_particles),
+            runtime=python_runtime(stress_particles),
         shell:
             "{PY} -m analysis stress-classify --scene {input.scene} --summary {input.summary} "
             "--scheme {wildcards.scheme} --kernel {wildcards.kernel} --out {output} > {log} 2>&1"
@@ -161,6 +181,10 @@ if STRESS_RUNS:
             png=f"{SR}/matrix.png",
         log:
             f"{LOGS}/stress/matrix.log",
+        threads: 1
+        resources:
+            mem_mb=python_mem_mb(lambda w: len(STRESS_RUNS)),
+            runtime=python_runtime(lambda w: len(STRESS_RUNS)),
         params:
             prefix=f"{SR}/matrix",
         shell:

@@ -113,8 +113,13 @@ def expected_job_counts(cfg: dict, schemes: list[str]) -> Counter:
         glasses |= {(shared or s, k, g) for g in sizes}
     ics = {r[:4] for r in runs}
     base_tk = {(r[0], r[2]) for r in runs if r[4] == "base"}
+    # glass.tile: those sizes are tiled from the base glass (rule glass_tile), which is relaxed.
+    tile = (cfg.get("glass") or {}).get("tile") or {}
+    tiled = {x for x in glasses if x[2] in set(tile.get("sizes") or [])}
+    relaxed = (glasses - tiled) | {(s, k, int(tile["base"])) for s, k, _ in tiled}
     counts = Counter(
-        grid=len({g for _, _, g in glasses}), glass=len(glasses), glass_quality=len(glasses),
+        grid=len({g for _, _, g in relaxed}), glass=len(relaxed), glass_tile=len(tiled),
+        glass_quality=len(glasses),
         ic=len(ics), run=len(runs), score=len(runs),
         evrard_reference=1 if any(r[0] == "evrard" for r in runs) else 0,
         profile_figure=len(base_tk), convergence_figure=len(base_tk),
