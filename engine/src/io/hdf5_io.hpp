@@ -20,7 +20,15 @@ struct InitialConditions {
 
 // Reads and validates an IC file; a periodic box wraps stray particles, an open box rejects them.
 // Throws InputError naming the file and the dataset.
-InitialConditions read_initial_conditions(const std::string& path, bool periodic);
+// Every dataset's shape is checked against /PartType0/Coordinates before it is read, and the
+// Header's particle counts against the datasets; ParticleIDs must be unique integers.
+constexpr std::size_t max_ic_particles = std::size_t{1} << 32;  // SWIFT's NumPart_Total: two 32-bit words
+InitialConditions read_initial_conditions(const std::string& path, bool periodic,
+                                          std::size_t max_particles = max_ic_particles);
+// The same from an HDF5 file already open (a hid_t; `path` names it in messages): the fuzz target's
+// entry point, which opens in-memory files.
+InitialConditions read_initial_conditions(std::int64_t file_id, const std::string& path, bool periodic,
+                                          std::size_t max_particles = max_ic_particles);
 
 struct SnapshotData {
   double time = 0;
