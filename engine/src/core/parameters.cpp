@@ -1,5 +1,8 @@
 #include "core/parameters.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,6 +26,50 @@ std::string format_double(double value) {
   return out.str();
 }
 
+// Levenshtein distance, case-insensitive: how far a mistyped key is from a known one.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      const bool same =
+          std::tolower(static_cast<unsigned char>(a[i - 1])) == std::tolower(static_cast<unsigned char>(b[j - 1]));
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string line_of(const YAML::Node& node) {
+  const auto mark = node.Mark();
+  return mark.line >= 0 ? " (line " + std::to_string(mark.line + 1) + ")" : "";
+}
+
+// Keys are plain names, and a name given twice is an error: yaml-cpp would silently keep the first.
+void check_keys(const YAML::Node& map, const std::string& origin, const std::string& prefix) {
+  std::map<std::string, YAML::Node> seen;
+  for (const auto& entry : map) {
+    if (!entry.first.IsScalar())
+      throw InputError(origin + line_of(entry.first) + ": keys must be plain names" +
+                       (prefix.empty() ? "" : " in section '" + prefix + "'"));
+    const std::string name = entry.first.Scalar();
+    const std::string full = prefix.empty() ? name : prefix + "." + name;
+    if (const auto first = seen.find(name); first != seen.end())
+      throw InputError(origin + line_of(entry.first) + ": " + full + " is given twice" +
+                       (first->second.Mark().line >= 0
+                            ? " (first at line " + std::to_string(first->second.Mark().line + 1) + ")"
+                            : ""));
+    seen.emplace(name, entry.first);
+  }
+}
+
+// A parameter file is small text; a device, a directory or a huge file is a wrong path.
+constexpr std::uintmax_t max_parameter_file_bytes = 16u << 20;
+
 }  // namespace
 
 ParameterFile ParameterFile::from_string(const std::string& text, const std::string& origin) {
@@ -35,33 +82,56 @@ ParameterFile ParameterFile::from_string(const std::string& text, const std::str
   }
   if (file.root_.IsNull()) file.root_ = YAML::Node(YAML::NodeType::Map);
   if (!file.root_.IsMap()) throw InputError(origin + ": the top level must be a map of sections");
+  check_keys(file.root_, origin, "");
   for (const auto& section : file.root_) {
     if (!section.second.IsMap() && !section.second.IsNull())
-      throw InputError(origin + ": section '" + section.first.as<std::string>() + "' must be a map of keys");
+      throw InputError(origin + line_of(section.first) + ": section '" + section.first.Scalar() +
+                       "' must be a map of keys");
+    if (section.second.IsMap()) check_keys(section.second, origin, section.first.Scalar());
   }
   return file;
 }
 
 ParameterFile ParameterFile::load(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (!fs::exists(status)) throw InputError(path + ": parameter file not found");
+  if (fs::is_directory(status)) throw InputError(path + ": is a directory, not a parameter file");
+  if (fs::is_regular_file(status) && fs::file_size(path, ec) > max_parameter_file_bytes)
+    throw InputError(path + ": larger than 16 MiB, not a parameter file");
+  if (!fs::is_regular_file(status) && !fs::is_fifo(status))
+    throw InputError(path + ": not a regular file, not a parameter file");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the parameter file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  ParameterFile file = from_string(buffer.str(), path);
+  std::string text;
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > max_parameter_file_bytes) throw InputError(path + ": larger than 16 MiB, not a parameter file");
+  }
+  if (in.bad()) throw InputError(path + ": cannot read the parameter file");
+  ParameterFile file = from_string(text, path);
+  file.apply_overrides(overrides);
+  return file;
+}
+
+void ParameterFile::apply_overrides(const std::vector<std::string>& overrides) {
   for (const auto& assignment : overrides) {
     const auto eq = assignment.find('=');
     const auto [section, key] = split_key(assignment.substr(0, eq));
-    if (eq == std::string::npos || key.empty())
-      throw InputError(path + ": --set '" + assignment + "' is not of the form Section.key=value");
+    if (eq == std::string::npos || key.empty() || section.empty())
+      throw InputError(path_ + ": --set '" + assignment + "' is not of the form Section.key=value");
     YAML::Node value;
     try {
       value = YAML::Load(assignment.substr(eq + 1));
     } catch (const YAML::Exception& e) {
-      throw InputError(path + ": --set '" + assignment + "': " + e.msg);
+      throw InputError(path_ + ": --set '" + assignment + "': " + e.msg);
     }
-    file.root_[section][key] = value;
+    if (root_[section] && !root_[section].IsMap() && !root_[section].IsNull())
+      throw InputError(path_ + ": --set '" + assignment + "': section " + section + " is not a map");
+    root_[section][key] = value;
   }
-  return file;
 }
 
 std::optional<YAML::Node> ParameterFile::find(const std::string& key) const {
@@ -95,6 +165,7 @@ double ParameterFile::get_double(const std::string& key, double default_value) {
     } catch (const YAML::Exception&) {
       type_error(key, "a number");
     }
+    if (!std::isfinite(value)) type_error(key, "a finite number");
   }
   record(key, format_double(value));
   return value;
@@ -169,6 +240,7 @@ std::vector<double> ParameterFile::get_double_list(const std::string& key, const
       } catch (const YAML::Exception&) {
         type_error(key, "a list of numbers");
       }
+      if (!std::isfinite(value.back())) type_error(key, "a list of finite numbers");
     } else if (node->IsSequence()) {
       for (const auto& item : *node) {
         try {
@@ -176,6 +248,7 @@ std::vector<double> ParameterFile::get_double_list(const std::string& key, const
         } catch (const YAML::Exception&) {
           type_error(key, "a list of numbers");
         }
+        if (!std::isfinite(value.back())) type_error(key, "a list of finite numbers");
       }
     } else {
       type_error(key, "a list of numbers");
@@ -187,14 +260,35 @@ std::vector<double> ParameterFile::get_double_list(const std::string& key, const
   return value;
 }
 
+std::string ParameterFile::nearest_known(const std::string& key) const {
+  std::string best;
+  std::size_t best_distance = std::string::npos;
+  for (const auto& [known, value] : resolved_) {
+    const std::size_t d = edit_distance(key, known);
+    if (d < best_distance) best_distance = d, best = known;
+  }
+  // Close enough to be a typo (a third of the key), or the known key's section with a truncated name.
+  const auto [section, name] = split_key(key);
+  const bool typo = best_distance <= std::max<std::size_t>(2, key.size() / 3);
+  if (typo) return best;
+  for (const auto& [known, value] : resolved_) {
+    const auto [known_section, known_name] = split_key(known);
+    if (known_section == section && !name.empty() && known_name.rfind(name, 0) == 0) return known;
+  }
+  return "";
+}
+
 void ParameterFile::check_unknown() const {
   for (const auto& section : root_) {
-    const auto name = section.first.as<std::string>();
+    const auto name = section.first.Scalar();
     if (!section.second.IsMap()) continue;
     for (const auto& entry : section.second) {
-      const auto key = name + "." + entry.first.as<std::string>();
-      if (!resolved_.contains(key))
-        throw InputError(path_ + ": unknown key " + key + " (docs/parameters.md lists the keys)");
+      const auto key = name + "." + entry.first.Scalar();
+      if (resolved_.contains(key)) continue;
+      const auto suggestion = nearest_known(key);
+      throw InputError(path_ + line_of(entry.first) + ": unknown key " + key +
+                       (suggestion.empty() ? "" : " (did you mean " + suggestion + "?)") +
+                       " (docs/parameters.md lists the keys)");
     }
   }
 }

@@ -18,6 +18,9 @@ class ParameterFile {
   // From YAML text (tests and in-memory use); `origin` names it in error messages.
   static ParameterFile from_string(const std::string& text, const std::string& origin = "<string>");
 
+  // `--set Section.key=value` assignments, applied in order over the file's values.
+  void apply_overrides(const std::vector<std::string>& overrides);
+
   double get_double(const std::string& key, double default_value);
   double require_double(const std::string& key);
   long get_int(const std::string& key, long default_value);
@@ -26,7 +29,8 @@ class ParameterFile {
   std::string require_string(const std::string& key);
   std::vector<double> get_double_list(const std::string& key, const std::vector<double>& default_value);
 
-  // Throws InputError naming the first key present in the file that no getter asked for.
+  // Throws InputError naming the first key present in the file that no getter asked for, and the
+  // read key nearest to it.
   void check_unknown() const;
 
   const std::map<std::string, std::string>& resolved() const { return resolved_; }
@@ -37,6 +41,8 @@ class ParameterFile {
 
  private:
   std::optional<YAML::Node> find(const std::string& key) const;
+  // The read key nearest to a mistyped one ("" if none is close): "did you mean ...?".
+  std::string nearest_known(const std::string& key) const;
   [[noreturn]] void type_error(const std::string& key, const std::string& expected) const;
   void record(const std::string& key, const std::string& value) { resolved_[key] = value; }
 

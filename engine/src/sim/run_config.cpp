@@ -1,5 +1,7 @@
 #include "sim/run_config.hpp"
 
+#include <algorithm>
+
 #include "core/errors.hpp"
 
 namespace arena {
@@ -15,7 +17,8 @@ RunConfig read_run_config(ParameterFile& file) {
   c.h_solver.tolerance = file.get_double("SPH.h_tolerance", 1e-4);
   c.h_solver.h_max = file.get_double("SPH.h_max", std::numeric_limits<double>::infinity());
   c.h_solver.h_min = file.get_double("SPH.h_min", 0.0);
-  c.h_solver.max_iterations = static_cast<int>(file.get_int("SPH.max_ghost_iterations", 30));
+  const long max_iterations = file.get_int("SPH.max_ghost_iterations", 30);
+  c.h_solver.max_iterations = static_cast<int>(std::clamp(max_iterations, 0L, 1000000L));
   c.max_volume_change = file.get_double("SPH.max_volume_change", c.max_volume_change);
 
   c.time_begin = file.get_double("TimeIntegration.time_begin", 0.0);
@@ -65,17 +68,29 @@ RunConfig read_run_config(ParameterFile& file) {
   check(c.cfl > 0 && c.cfl <= 1, "SPH.CFL_condition", "must be in (0, 1]");
   check(c.h_solver.tolerance > 0 && c.h_solver.tolerance < 1, "SPH.h_tolerance", "must be in (0, 1)");
   check(c.h_solver.h_max > 0, "SPH.h_max", "must be positive");
-  check(c.h_solver.max_iterations > 0, "SPH.max_ghost_iterations", "must be positive");
+  check(c.h_solver.h_min >= 0 && c.h_solver.h_min < c.h_solver.h_max, "SPH.h_min",
+        "must be at least 0 and below SPH.h_max");
+  check(c.max_volume_change > 1, "SPH.max_volume_change", "must be above 1");
+  check(max_iterations > 0 && max_iterations <= 1000000, "SPH.max_ghost_iterations", "must be in [1, 10^6]");
   check(c.time_end > c.time_begin, "TimeIntegration.time_end", "must be after time_begin");
   check(c.dt_min > 0 && c.dt_min <= c.dt_max, "TimeIntegration.dt_min", "must be positive and at most dt_max");
   check(c.list_scale == 0 || (c.list_scale > 1.15 && c.list_scale <= 3), "Neighbours.list_scale",
         "must be 0 (automatic) or in (1.15, 3]: the density gather reaches 1.15 H");
   check(c.smoothing_length_scaling > 0, "InitialConditions.smoothing_length_scaling", "must be positive");
   check(c.output_delta_time >= 0, "Snapshots.delta_time", "must not be negative");
+  check(c.statistics_delta_time >= 0, "Statistics.delta_time", "must not be negative");
+  // The basename is a file name in output_dir, never a path out of it.
+  check(!c.snapshot_basename.empty() && c.snapshot_basename.find_first_of("/\\") == std::string::npos &&
+            c.snapshot_basename != "." && c.snapshot_basename != "..",
+        "Snapshots.basename",
+        "must be a file name without '/' (snapshots go into Snapshots.output_dir), got '" + c.snapshot_basename + "'");
+  check(!c.output_dir.empty(), "Snapshots.output_dir", "must not be empty");
   check(c.damping_time >= 0, "Relaxation.damping_time", "must not be negative");
   check(c.quench_damping_time >= 0, "Relaxation.quench_damping_time", "must not be negative");
   check(!c.gravity || c.gravity_softening > 0, "Gravity.softening", "must be positive");
   check(!c.gravity || (c.gravity_theta > 0 && c.gravity_theta < 1.5), "Gravity.opening_angle", "must be in (0, 1.5)");
+  check(!c.gravity || c.gravity_G > 0, "Gravity.G", "must be positive");
+  check(!c.gravity || c.gravity_eta > 0, "Gravity.eta", "must be positive");
   check(c.restart_delta_wall_seconds >= 0, "Restarts.delta_wall_seconds", "must not be negative");
   check(c.max_energy_drift >= 0, "Health.max_energy_drift", "must not be negative");
   check(c.max_mass_drift >= 0, "Health.max_mass_drift", "must not be negative");

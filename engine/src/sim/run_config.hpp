@@ -65,7 +65,8 @@ struct RunConfig {
   std::string resume_from;                   // arena run --restart DIR
   std::vector<std::string> overrides;        // the --set overrides (stored in restart files)
 
-  int threads = 0;  // 0: OpenMP default
+  bool overwrite = false;  // arena run --overwrite: replace an earlier run's outputs
+  int threads = 0;         // 0: OpenMP default
   bool quiet = false;
 };
 
