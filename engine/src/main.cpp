@@ -4,13 +4,23 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <thread>
 
 #include "core/errors.hpp"
 #include "restart/restart_file.hpp"
 #include "restart/termination.hpp"
 #include "sim/run.hpp"
+
+namespace {
+
+// More threads than this is a typing error, not a machine: libgomp cannot create 10^5 threads and
+// the run died with SIGSEGV. Oversubscription for tests stays possible.
+int max_threads() { return std::max(1024, 4 * static_cast<int>(std::thread::hardware_concurrency())); }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"SPH Arena: SPH and SPH-ALE schemes on the same loops"};
@@ -24,9 +34,26 @@ int main(int argc, char** argv) {
   bool quiet = false;
   std::string restart_dir;
   run->add_option("params", parameter_file, "YAML parameter file (default with --restart: the interrupted run's)");
+  bool overwrite = false;
   run->add_option("--restart", restart_dir, "Continue the run whose restart files are in DIR")
       ->check(CLI::ExistingDirectory);
-  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            int value = 0;
+            std::size_t used = 0;
+            try {
+              value = std::stoi(text, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used != text.size() || value < 1 || value > max_threads())
+              return "must be a whole number from 1 to " + std::to_string(max_threads()) + ", got '" + text + "'";
+            return std::string();
+          },
+          "1.." + std::to_string(max_threads())));
+  run->add_flag("--overwrite", overwrite,
+                "Replace the outputs of an earlier run in output_dir (default: refuse to mix two runs' files)");
   run->add_option("--set", overrides, "Override a parameter: Section.key=value (repeatable)");
   run->add_flag("--quiet", quiet, "Only warnings and errors");
 
@@ -34,8 +61,14 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // A usage error is bad input like any other: one line, exit 1 (CLI11's own codes are 100+).
+    std::string message = e.what();
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    std::cerr << "arena: " << message << " (arena --help, arena run --help)\n";
+    return arena::exit_input_error;
   }
 
   if (*list) {
@@ -64,6 +97,7 @@ int main(int argc, char** argv) {
     auto file = arena::ParameterFile::load(parameter_file, overrides);
     auto config = arena::read_run_config(file);
     config.overrides = overrides;
+    config.overwrite = overwrite;
     if (!restart_dir.empty()) config.resume_from = config.restart_dir = restart_dir;
     spdlog::info("arena {} (commit {}): {} with {} on {} threads", ARENA_VERSION, ARENA_GIT_COMMIT, config.scheme,
                  config.kernel, omp_get_max_threads());

@@ -84,7 +84,7 @@ class Simulation {
 
   // Runs to the end (from the start, or on from restore()), writing snapshots, statistics,
   // restart files and run_summary.json. Throws NumericalError after writing the failure's
-  // diagnostics, and Interrupted after a SIGTERM, once the restart file is written.
+  // diagnostics, and Interrupted after SIGTERM, SIGINT or SIGHUP, once the restart file is written.
   void run() {
     std::filesystem::create_directories(config_.output_dir);
     const auto start = clock::now();
@@ -98,9 +98,9 @@ class Simulation {
         step();
         if (termination_requested()) {
           if (!finished()) write_restart_file(start);
-          throw Interrupted("stopped by SIGTERM at t = " + format_number(time()) + " after step " +
-                            std::to_string(summary_.steps) + "; continue with: arena run --restart " +
-                            config_.restart_dir);
+          throw Interrupted(std::string("stopped by ") + termination_signal_name() +
+                            " at t = " + format_number(time()) + " after step " + std::to_string(summary_.steps) +
+                            "; continue with: arena run --restart " + config_.restart_dir);
         }
         if (!finished() && restart_due()) write_restart_file(start);
       }
