@@ -90,7 +90,7 @@ def cmd_run_engine(args: argparse.Namespace) -> int:
                 old.unlink()
     cmd = ([] if args.nice is None else ["nice", "-n", str(args.nice)]) + [
         args.arena, "run", args.params, "--threads", str(args.threads),
-        "--set", f"Snapshots.output_dir={run_dir}", *resume]
+        "--set", f"Snapshots.output_dir={run_dir}", *(resume or ["--overwrite"])]
     for s in args.set or []:
         cmd += ["--set", s]
     print("run-engine:", " ".join(cmd), flush=True)

@@ -4,6 +4,7 @@
 #include "core/errors.hpp"
 #include "io/hdf5_io.hpp"
 #include "restart/restart_file.hpp"
+#include "sim/output_directory.hpp"
 #include "sim/run.hpp"
 #include "sim/simulation.hpp"
 
@@ -22,6 +23,7 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
     if (header.git_commit != ARENA_GIT_COMMIT)
       spdlog::warn("{}: written by arena commit {}, this is {}: the continued run may differ from an uninterrupted one",
                    restart.origin(), header.git_commit, ARENA_GIT_COMMIT);
+    prepare_output_directory(config);
     InitialConditions ic;
     ic.box = restart.get<Box>();
     Simulation<S, K> simulation(config, params, ic, file.resolved());
@@ -37,6 +39,7 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
       throw InputError(config.ic_file + ": SmoothingLength of particle " + std::to_string(ic.id[i]) +
                        " gives a support larger than half the periodic box");
   }
+  prepare_output_directory(config);  // after every input check: bad input writes nothing
   Simulation<S, K> simulation(config, params, ic, file.resolved());
   simulation.run();
 }
