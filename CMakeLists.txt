@@ -12,6 +12,7 @@ endif()
 option(ARENA_NATIVE "Optimise for the host CPU (-march=native)" ON)
 option(ARENA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ARENA_TESTS "Build the GoogleTest suite" ON)
+option(ARENA_FUZZ "Build only the libFuzzer targets of engine/fuzz (clang; scripts/fuzz.sh uses build-fuzz/)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

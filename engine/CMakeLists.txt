@@ -1,3 +1,8 @@
+if(ARENA_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 file(GLOB_RECURSE ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER ARENA_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 

@@ -2,7 +2,9 @@
 # Every test: the engine's GoogleTest suite (ctest), the Python suites (ics, analysis, pipeline)
 # and pyflakes over the Python packages,
 # then the engine's suite again built with AddressSanitizer and UndefinedBehaviorSanitizer into
-# build-sanitize/ (any finding fails). ARENA_SKIP_SANITIZE=1 skips that last step.
+# build-sanitize/ (any finding fails), then the readers' libFuzzer targets for 60 s each
+# (scripts/fuzz.sh, clang-14, build-fuzz/; any finding fails). ARENA_SKIP_SANITIZE=1 and
+# ARENA_SKIP_FUZZ=1 skip those steps.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh || exit 1
@@ -15,5 +17,8 @@ if [ "${ARENA_SKIP_SANITIZE:-0}" != 1 ]; then
     cmake --build build-sanitize -j"$(nproc)" &&
     (cd build-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest -j"$(nproc)" --output-on-failure --timeout 900) || status=1
+fi
+if [ "${ARENA_SKIP_FUZZ:-0}" != 1 ]; then
+  bash scripts/fuzz.sh || status=1
 fi
 exit $status
