@@ -114,6 +114,13 @@ def cmd_run_engine(args: argparse.Namespace) -> int:
                     proc.kill()
                     proc.wait()
                     code = None
+                except KeyboardInterrupt:
+                    # Ctrl-C reached the engine too (same process group): it ends its step,
+                    # writes a restart file and exits 3, which is acted on below (the next
+                    # run-engine continues it). If it died instead (a second Ctrl-C), so do we.
+                    code = proc.wait()
+                    if code != INTERRUPTED:
+                        raise
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
     code = control.finish(code)  # a death by SIGTERM is an interruption (exit 3)
     wall = time.monotonic() - start

@@ -24,7 +24,9 @@ if mode == "ok":
     open(os.path.join(out, "run_summary.json"), "w").write('{{"status": "ok"}}')
 elif mode == "sleep":
     time.sleep(30)
-sys.exit({{"ok": 0, "bad-input": 1, "crash": 2, "sleep": 0, "signal": -1}}[mode] if mode != "signal" else os.kill(os.getpid(), 9))
+elif mode == "stopped":  # as arena after Ctrl-C or SIGTERM: an interrupted summary, exit 3
+    open(os.path.join(out, "run_summary.json"), "w").write('{{"status": "interrupted"}}')
+sys.exit({{"ok": 0, "bad-input": 1, "crash": 2, "sleep": 0, "signal": -1, "stopped": 3}}[mode] if mode != "signal" else os.kill(os.getpid(), 9))
 """
 
 
@@ -83,3 +85,10 @@ def test_bad_input_and_strict_runs_fail(tmp_path, mode, extra, code):
     proc, run_dir = _run(tmp_path, mode, *extra)
     assert proc.returncode == code
     assert not (run_dir / "run_summary.json").exists()
+
+
+def test_a_stopped_run_fails_the_rule(tmp_path):
+    """Exit 3 (stopped by Ctrl-C or SIGTERM, restart file written) is no result: the rule fails
+    with 3, so Snakemake does not take the run as done."""
+    proc, run_dir = _run(tmp_path, "stopped")
+    assert proc.returncode == 3
