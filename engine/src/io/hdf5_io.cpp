@@ -279,7 +279,17 @@ InitialConditions read_initial_conditions(std::int64_t file_id, const std::strin
     if (!(ic.u[i] > 0)) throw InputError(path + ": /PartType0/" + u_name + where + " is not positive");
     if (!ic.box.inside(ic.x[i])) {
       if (!periodic) throw InputError(path + ": /PartType0/Coordinates" + where + " lies outside the open box");
-      ic.box.wrap(ic.x[i]);
+      // fmod is exact for any finite coordinate; Box::wrap's x - L floor(x / L) is not for
+      // |x| >> L (a fuzzed IC with x = 1e300 came back outside the box).
+      for (int a = 0; a < 3; ++a) {
+        double& c = ic.x[i][a];
+        if (c >= 0.0 && c < ic.box.size[a]) continue;
+        c = std::fmod(c, ic.box.size[a]);
+        if (c < 0.0) c += ic.box.size[a];
+        if (!(c < ic.box.size[a])) c = 0.0;  // -tiny + L rounds to L
+      }
+      if (!ic.box.inside(ic.x[i]))
+        throw InputError(path + ": /PartType0/Coordinates" + where + " cannot be wrapped into the periodic box");
     }
   }
   return ic;
