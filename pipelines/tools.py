@@ -14,7 +14,7 @@ They glue the stages together and keep failure handling out of shell one-liners:
   A run stopped by SIGTERM (exit 3, a restart file written) exits 3, and the next run-engine of
   the same inputs continues it with ``--restart`` (pipelines/continuation.py).
 - ``final-snapshot``: print the path of a run's last snapshot.
-- ``score``: ``analysis score`` for a good run, a "failed" record for a failed one, plus the
+- ``score``: the record of ``analysis score`` for a good run, a "failed" record for a failed one, plus the
   pipeline's fields (label, variant, scan parameter and value, status, reason, threads).
 - ``profile`` / ``convergence``: the analysis figures from the runs that succeeded (a placeholder
   figure if none did).
@@ -32,20 +32,14 @@ import time
 from pathlib import Path
 from typing import Any
 
+from analysis.__main__ import main as analysis_main
+from analysis.snapshot import load_run_summary
 from pipelines.continuation import INTERRUPTED, EngineControl, RestartPoint
 from pipelines.core_slots import CoreSlots
 from toolbox.atomic import write_json
 from toolbox.engine import STAMP_MODES, refresh_stamp
 
-PYTHON = "/usr/bin/python3"
-ROOT = Path(__file__).resolve().parent.parent
 ENGINE_CPU_FILE = "engine_cpu.json"  # written by run-engine next to run_summary.json
-
-
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    return env
 
 
 # ------------------------------------------------------------------------------ engine-stamp
@@ -163,13 +157,9 @@ def cmd_run_engine(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------ final-snapshot
-def load_summary(path: str | Path) -> dict[str, Any]:
-    return json.loads(Path(path).read_text(encoding="utf-8"))
-
-
 def final_snapshot(summary_path: str | Path) -> Path | None:
     """The last snapshot of a successful run (None if the run failed or wrote none)."""
-    summary = load_summary(summary_path)
+    summary = load_run_summary(summary_path)
     snaps = summary.get("snapshots") or []
     if summary.get("status") != "ok" or not snaps:
         return None
@@ -188,25 +178,20 @@ def cmd_final_snapshot(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------ score
 def cmd_score(args: argparse.Namespace) -> int:
-    summary = load_summary(args.summary)
+    summary = load_run_summary(args.summary)
     snap = final_snapshot(args.summary)
     scan_parameter, scan_value = (args.variant.split("=", 1) if "=" in args.variant else (None, None))
     extra = {"label": args.label, "variant": args.variant, "scan_parameter": scan_parameter,
              "scan_value": scan_value, "reason": summary.get("reason") or "",
              "run_summary": args.summary}
     if snap is not None:
-        tmp = Path(args.out).with_name(f".{Path(args.out).name}.score.json")
-        cmd = [PYTHON, "-m", "analysis", "score", "--test", args.test, "--snapshot", str(snap),
-               "--summary", args.summary, "--n", str(args.n), "--sod-variant", args.sod_variant,
-               "--gresho-radius", args.gresho_radius, "--out", str(tmp)]
-        if args.reference:
-            cmd += ["--reference", args.reference]
-        print("score:", " ".join(cmd), flush=True)
-        proc = subprocess.run(cmd, env=_env())
-        if proc.returncode != 0:
-            return proc.returncode
-        record = json.loads(tmp.read_text(encoding="utf-8"))
-        tmp.unlink()
+        from analysis.score import build_record
+        from analysis.snapshot import load_snapshot
+
+        print(f"score: {args.label} from {snap}", flush=True)
+        record = build_record(args.test, load_snapshot(snap), summary, args.reference, args.n,
+                              args.sod_variant, args.gresho_radius)
+        record["summary"] = args.summary
         record.setdefault("status", "ok")
     else:
         record = {
@@ -253,7 +238,7 @@ def cmd_profile(args: argparse.Namespace) -> int:
     snaps, labels, failed = [], [], []
     for path in args.summaries:
         snap = final_snapshot(path)
-        scheme = load_summary(path).get("scheme") or Path(path).parents[3].name
+        scheme = load_run_summary(path).get("scheme") or Path(path).parents[3].name
         if args.schemes and len(args.schemes) == len(args.summaries):
             scheme = args.schemes[args.summaries.index(path)]
         if snap is None:
@@ -264,12 +249,12 @@ def cmd_profile(args: argparse.Namespace) -> int:
     if not snaps:
         placeholder_figure(args.out, f"{args.test}: every run failed ({', '.join(failed)})")
         return 0
-    cmd = [PYTHON, "-m", "analysis", "plot-profile", "--test", args.test, "--snapshots", *snaps,
+    argv = ["plot-profile", "--test", args.test, "--snapshots", *snaps,
            "--labels", *labels, "--out", args.out, "--sod-variant", args.sod_variant, "--gresho-radius", args.gresho_radius]
     if args.reference:
-        cmd += ["--reference", args.reference]
-    print("profile:", " ".join(cmd), "(failed: %s)" % (", ".join(failed) or "none"), flush=True)
-    return subprocess.run(cmd, env=_env()).returncode
+        argv += ["--reference", args.reference]
+    print("profile:", " ".join(argv), "(failed: %s)" % (", ".join(failed) or "none"), flush=True)
+    return analysis_main(argv)
 
 
 def cmd_convergence(args: argparse.Namespace) -> int:
@@ -281,14 +266,14 @@ def cmd_convergence(args: argparse.Namespace) -> int:
     if not good:
         placeholder_figure(args.out, f"{args.test}: no successful run to plot")
         return 0
-    cmd = [PYTHON, "-m", "analysis", "plot-convergence", "--scores", *good, "--test", args.test,
+    argv = ["plot-convergence", "--scores", *good, "--test", args.test,
            "--kernel", args.kernel, "--out", args.out]
     if args.fiducial:
-        cmd += ["--fiducial", str(args.fiducial)]
+        argv += ["--fiducial", str(args.fiducial)]
     if args.muted:
-        cmd += ["--muted", *args.muted]
-    print("convergence:", " ".join(cmd), flush=True)
-    return subprocess.run(cmd, env=_env()).returncode
+        argv += ["--muted", *args.muted]
+    print("convergence:", " ".join(argv), flush=True)
+    return analysis_main(argv)
 
 
 # ------------------------------------------------------------------------------ CLI

@@ -18,6 +18,7 @@ import numpy as np
 
 from analysis.plots import style
 from analysis.records import ScoreRow, load_rows
+from analysis.report import loglog_fit
 
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import LogFormatterSciNotation  # noqa: E402
@@ -29,15 +30,6 @@ REGION_TITLES = {
     "shock": "Shock", "tube": "Whole tube",
 }
 QUANTITY = {"sedov": "P", "gresho": r"v_\phi", "evrard": "P", "sod": "P"}
-
-
-def loglog_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float] | None:
-    """(slope, intercept) of log10 y = slope log10 x + intercept; None if < 2 distinct x."""
-    ok = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
-    if np.unique(x[ok]).size < 2:
-        return None
-    slope, intercept = np.polyfit(np.log10(x[ok]), np.log10(y[ok]), 1)
-    return float(slope), float(intercept)
 
 
 def _series(rows: list[ScoreRow], by_kernel: bool) -> dict[tuple[str, str], list[ScoreRow]]:

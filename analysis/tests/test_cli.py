@@ -136,7 +136,7 @@ def test_plot_convergence_from_records_and_csv(tmp_path):
 
 
 def test_fit_slope():
-    from analysis.plots.convergence import loglog_fit
+    from analysis.report import loglog_fit
 
     x = np.array([1e3, 1e4, 1e5])
     slope, intercept = loglog_fit(x, 2.0 * x**-0.5)

@@ -23,7 +23,7 @@ mode = {mode!r}
 if mode == "ok":
     open(os.path.join(out, "run_summary.json"), "w").write('{{"status": "ok"}}')
 elif mode == "sleep":
-    time.sleep(30)
+    time.sleep(120)
 elif mode == "stopped":  # as arena after Ctrl-C or SIGTERM: an interrupted summary, exit 3
     open(os.path.join(out, "run_summary.json"), "w").write('{{"status": "interrupted"}}')
 sys.exit({{"ok": 0, "bad-input": 1, "crash": 2, "sleep": 0, "signal": -1, "stopped": 3}}[mode] if mode != "signal" else os.kill(os.getpid(), 9))
@@ -44,7 +44,7 @@ def _run(tmp_path: Path, mode: str, *extra: str) -> tuple[subprocess.CompletedPr
     run_dir = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "pipelines.tools", "run-engine", "--arena", str(arena),
                            "--params", str(params), "--threads", "1", "--out-dir", str(run_dir), *extra],
-                          capture_output=True, text=True, timeout=60, cwd=ROOT)
+                          capture_output=True, text=True, timeout=180, cwd=ROOT)
     return proc, run_dir
 
 
@@ -71,11 +71,11 @@ def test_a_run_that_fails_without_a_summary_gets_one(tmp_path, mode, code):
 
 
 def test_a_run_killed_at_the_wall_limit_is_a_timeout(tmp_path):
-    proc, run_dir = _run(tmp_path, "sleep", "--timeout", "2", "--nice", "5")
+    proc, run_dir = _run(tmp_path, "sleep", "--timeout", "10", "--nice", "5")  # 10 s: time to start on a loaded machine
     assert proc.returncode == 0
     summary = _summary(run_dir)
     assert summary["status"] == "failed" and summary["timeout"] is True
-    assert summary["reason"] == "timeout: killed after 2 s wall at t = 0.25"
+    assert summary["reason"] == "timeout: killed after 10 s wall at t = 0.25"
 
 
 @pytest.mark.parametrize("mode, extra, code", [("bad-input", (), 1), ("crash", ("--strict",), 2),
