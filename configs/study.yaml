@@ -39,6 +39,6 @@ report:
 engine:
   build: true               # false: use the existing binary, no cmake rule
   binary: build/bin/arena   # relative to the repository
-  stamp: version            # version: `arena --version` + `arena list`; hash: + sha256 of the binary
+  stamp: version            # version (= sources): sha256 of the engine sources' content; hash: + sha256 of the binary
 
 scan: []                    # parameter scans; see configs/scan_eta.yaml
