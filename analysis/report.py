@@ -513,7 +513,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--configs", nargs="*", default=[], help="config files shown in the provenance")
     parser.add_argument("--engine-stamp", help="results/<study>/engine.version")
     parser.add_argument("--fiducial", nargs="*", default=[], help="TEST=N fiducial labels")
-    parser.add_argument("--repo", default=".", help="git repository (for the commit)")
+    parser.add_argument("--repo", default=str(Path(__file__).resolve().parents[1]),
+                        help="git repository (for the commit; default: the one holding analysis/)")
     parser.add_argument("--out-dir", required=True, help="report directory (index.html, report.pdf)")
     parser.add_argument("--scores-csv", help="also write the one-row-per-run scores CSV here")
 

@@ -8,16 +8,6 @@
 # results/<study>/engine.version, which changes only when the engine sources' content (or, with
 # engine.stamp: hash, the binary's SHA-256) changes. See common.smk.
 
-ENGINE_SOURCES = [str(p) for p in engine.engine_sources(ROOT)]  # the files the stamp hashes
-
-def engine_outdated():
-    binary = Path(ARENA)
-    if not binary.exists():
-        return True
-    built = binary.stat().st_mtime
-    return any(Path(source).stat().st_mtime > built for source in ENGINE_SOURCES)
-
-
 if as_bool(CFG["engine"].get("build", True)) and engine_outdated():
 
     rule build:
@@ -33,11 +23,13 @@ if as_bool(CFG["engine"].get("build", True)) and engine_outdated():
         resources:  # measured: 2.6 min on 2 cores from scratch (bench/study_time.md); g++ ~1 GB a job
             mem_mb=lambda w, threads: 1024 * threads + 512,
             runtime=60,
+        params:
+            root=lambda w: str(ROOT),  # the source tree (a function: it is the inputs' prefix)
         shell:
             # touch: a source that no engine target compiles must not leave the binary "older
             # than its inputs" (the rule would then be planned again at every invocation).
-            "(cmake -S {ROOT} -B {ROOT}/build && "
-            " cmake --build {ROOT}/build -j{threads} --target arena && touch {output}) > {log} 2>&1"
+            "(cmake -S {params.root} -B {params.root}/build && "
+            " cmake --build {params.root}/build -j{threads} --target arena && touch {output}) > {log} 2>&1"
 
 
 rule engine_version:
@@ -57,4 +49,4 @@ rule engine_version:
     params:
         mode=STAMP_MODE,
     shell:
-        "{TOOLS} engine-stamp --arena {input} --mode {params.mode} --out {output} > {log} 2>&1"
+        "python3 -m pipelines.tools engine-stamp --arena {input} --mode {params.mode} --out {output} > {log} 2>&1"

@@ -4,6 +4,7 @@
 # effect is the engine version stamp (see `refresh_engine_stamp`).
 
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -94,8 +95,10 @@ ARENA = str(_repo_path(CFG["engine"]["binary"]))
 SCHEME_DIR = _repo_path(CFG["scheme_dir"])
 ENGINE_STAMP = f"{R}/engine.version"   # per study: studies may run different binaries
 THREADS = int(CFG["threads"])
-PY = f"PYTHONPATH={ROOT} /usr/bin/python3"
-TOOLS = f"{PY} -m pipelines.tools"
+# Every rule's shell runs Debian's python3 (/usr/bin first on PATH: another python3 on the PATH may
+# lack the packages) with the repository on PYTHONPATH, so `python3 -m ics`, `-m analysis` and
+# `-m pipelines.tools` work from any working directory.
+shell.prefix(f"set -euo pipefail; export PATH=/usr/bin:$PATH PYTHONPATH={shlex.quote(str(ROOT))}; ")
 CONFIG_FILES = [str(Path(f).resolve()) for f in (workflow.overwrite_configfiles or [])] or [
     str(ROOT / "configs" / "study.yaml")]
 
@@ -307,14 +310,134 @@ def scheme_sets(scheme):
 
 
 def engine_inputs():
-    """Inputs every engine-running rule takes: the stamp, and the binary (ancient: order only)."""
+    """What every engine run takes as input: the stamp, and the binary (ancient: order only)."""
     return {"stamp": ENGINE_STAMP, "binary": ancient(ARENA)}
 
 
 def all_targets():
-    """What `rule all` asks for: the report, the scores CSV (if the study has runs), and the
+    """The targets of `all`: the report, the scores CSV (if the study has runs), and the
     stress matrix (only when the config has a non-empty `stress:` section; pipelines/stress.smk)."""
     out = [f"{R}/report/index.html", f"{R}/report/report.pdf"]
     if RUNS:
         out.append(f"{R}/scores.csv")
     return out + stress_targets()
+
+
+# ---------------------------------------------------------------------------------------------
+# Inputs and parameters of the stages' rules (kept here: the stage files hold rules only).
+# ---------------------------------------------------------------------------------------------
+
+# -- build (pipelines/build.smk)
+
+ENGINE_SOURCES = [str(p) for p in engine.engine_sources(ROOT)]  # the files the stamp hashes
+
+
+def engine_outdated():
+    binary = Path(ARENA)
+    if not binary.exists():
+        return True
+    built = binary.stat().st_mtime
+    return any(Path(source).stat().st_mtime > built for source in ENGINE_SOURCES)
+
+
+# -- glass (pipelines/glass.smk)
+
+def _glass_mode_args():
+    g = CFG["glass"]
+    args = [f"--mode {g['mode']}"]
+    if g["mode"] == "fast":
+        if g.get("damping_crossings") is not None:
+            args.append(f"--damping-crossings {g['damping_crossings']}")
+        if g.get("end_crossings") is not None:
+            args.append(f"--end-crossings {g['end_crossings']}")
+    return " ".join(args)
+
+
+# -- ics (pipelines/ics.smk)
+
+def ic_glass_inputs(w):
+    """Glass inputs of an IC: {glass} (Sedov, Gresho), {high, low} (Sod), none (Evrard)."""
+    if w.test == "sod":
+        return {"high": glass_file(glass_scheme(w.scheme), w.kernel, 2 * int(w.n)),
+                "low": glass_file(glass_scheme(w.scheme), w.kernel, int(w.n))}
+    if w.test == "evrard":
+        return {}
+    return {"glass": glass_file(glass_scheme(w.scheme), w.kernel, int(w.n))}
+
+
+def ic_command(w, input):
+    """The ics sub-command line (without the common options) of this test."""
+    if w.test == "sod":
+        return f"sod --glass-high {input.high} --glass-low {input.low} --n {w.n}"
+    if w.test == "evrard":
+        return f"evrard --n {w.n}"
+    return f"{w.test} --glass {input.glass} --n {w.n}"
+
+
+# -- run (pipelines/run.smk)
+
+def run_sets(w):
+    """`--set` options of a run: the scheme's fixed parameters, then the scanned parameter."""
+    sets = scheme_sets(w.scheme)
+    if w.variant != BASE:
+        sets += f" --set '{w.variant}'"
+    return sets
+
+
+# -- score (pipelines/score.smk)
+
+def score_inputs(w):
+    out = {"summary": f"{R}/runs/{w.test}/{w.scheme}/{w.kernel}/n{w.n}/{w.variant}/run_summary.json"}
+    if w.test == "evrard":
+        out["reference"] = evrard_reference_file()
+    return out
+
+
+def score_label(w):
+    return run_label(dict(test=w.test, scheme=w.scheme, kernel=w.kernel, n=w.n, variant=w.variant))
+
+
+# -- report (pipelines/report.smk)
+
+FIG = f"{R}/figures"
+
+
+def base_runs(test, kernel=None, n=None):
+    return [r for r in RUNS if r["test"] == test and r["variant"] == BASE
+            and (kernel is None or r["kernel"] == kernel) and (n is None or r["n"] == n)]
+
+
+def fiducial_runs(test, kernel):
+    """Base runs at the fiducial label (or the largest label run, if the fiducial is not run)."""
+    runs = base_runs(test, kernel)
+    labels = {r["n"] for r in runs}
+    n = fiducial(test) if fiducial(test) in labels else max(labels)
+    return [r for r in runs if r["n"] == n]
+
+
+def profile_inputs(w):
+    out = {"summaries": [f"{run_dir(r['test'], r['scheme'], r['kernel'], r['n'], BASE)}/run_summary.json"
+                         for r in fiducial_runs(w.test, w.kernel)]}
+    if w.test == "evrard":
+        out["reference"] = evrard_reference_file()
+    return out
+
+
+def glass_figure_inputs(w):
+    return [f"{glass_dir(s, k, g)}/statistics.txt" for s, k, g in GLASSES
+            if k == w.kernel and g == int(w.n)]
+
+
+TEST_KERNELS = sorted({(r["test"], r["kernel"]) for r in RUNS if r["variant"] == BASE},
+                      key=lambda x: (TEST_NAMES.index(x[0]), x[1]))
+
+
+GLASS_FIGURES = sorted({(k, g) for _, k, g in GLASSES})
+
+
+def report_figures():
+    out = []
+    for t, k in TEST_KERNELS:
+        out += [f"{FIG}/profile_{t}_{k}.png", f"{FIG}/convergence_{t}_{k}.png"]
+    out += [f"{FIG}/glass_energy_{k}_n{g}.png" for k, g in GLASS_FIGURES]
+    return out

@@ -11,17 +11,6 @@ if TILE and not TILE["relax_crossings"]:
     raise ValueError("glass.tile.relax_crossings must be > 0: the report shows every glass's relaxation")
 
 
-def _glass_mode_args():
-    g = CFG["glass"]
-    args = [f"--mode {g['mode']}"]
-    if g["mode"] == "fast":
-        if g.get("damping_crossings") is not None:
-            args.append(f"--damping-crossings {g['damping_crossings']}")
-        if g.get("end_crossings") is not None:
-            args.append(f"--end-crossings {g['end_crossings']}")
-    return " ".join(args)
-
-
 rule grid:
     output:
         grid_file("{n}"),
@@ -37,7 +26,7 @@ rule grid:
         jitter=CFG["glass"]["jitter"],
         seed=CFG["glass"]["seed"],
     shell:
-        "{PY} -m ics grid --n {wildcards.n} --jitter {params.jitter} --seed {params.seed} "
+        "python3 -m ics grid --n {wildcards.n} --jitter {params.jitter} --seed {params.seed} "
         "--out-ic {output} > {log} 2>&1"
 
 
@@ -69,13 +58,13 @@ rule glass:
         sets=lambda w: scheme_sets(w.scheme),
         rundir=lambda w: glass_dir(w.scheme, w.kernel, w.n),
     shell:
-        "({PY} -m ics glass-params --grid {input.grid} {params.mode} --scheme {wildcards.scheme} "
+        "(python3 -m ics glass-params --grid {input.grid} {params.mode} --scheme {wildcards.scheme} "
         "  --kernel {wildcards.kernel} --eta {params.eta} --output-dir . --out-params {output.params} && "
-        " {TOOLS} run-engine --arena {input.binary} --params {output.params} --threads {threads} "
+        " python3 -m pipelines.tools run-engine --arena {input.binary} --params {output.params} --threads {threads} "
         "  --out-dir {params.rundir} --strict {params.sets} && "
-        " {TOOLS} final-snapshot --summary {output.summary} --run-dir {params.rundir} "
+        " python3 -m pipelines.tools final-snapshot --summary {output.summary} --run-dir {params.rundir} "
         "  --require > {params.rundir}/final_snapshot.txt && "
-        " {PY} -m ics glass-extract --snapshot $(cat {params.rundir}/final_snapshot.txt) "
+        " python3 -m ics glass-extract --snapshot $(cat {params.rundir}/final_snapshot.txt) "
         "  --out {output.glass}) > {log} 2>&1"
 
 
@@ -93,7 +82,7 @@ rule glass_quality:
         mem_mb=python_mem_mb(glass_particles),
         runtime=python_runtime(glass_particles),
     shell:
-        "{PY} -m ics glass-quality --glass {input} --kernel {wildcards.kernel} > {output} 2> {log}"
+        "python3 -m ics glass-quality --glass {input} --kernel {wildcards.kernel} > {output} 2> {log}"
 
 
 if TILE:
@@ -130,14 +119,14 @@ if TILE:
             sets=lambda w: scheme_sets(w.scheme),
             rundir=lambda w: glass_dir(w.scheme, w.kernel, w.n),
         shell:
-            "({PY} -m ics glass-tile --glass {input.base} --copies {params.copies} --n {wildcards.n} "
+            "(python3 -m ics glass-tile --glass {input.base} --copies {params.copies} --n {wildcards.n} "
             "  --out {output.tiled} && "
-            " {PY} -m ics glass-params --grid {output.tiled} {params.relax} "
+            " python3 -m ics glass-params --grid {output.tiled} {params.relax} "
             "  --scheme {wildcards.scheme} --kernel {wildcards.kernel} --eta {params.eta} --output-dir . "
             "  --out-params {output.params} && "
-            " {TOOLS} run-engine --arena {input.binary} --params {output.params} --threads {threads} "
+            " python3 -m pipelines.tools run-engine --arena {input.binary} --params {output.params} --threads {threads} "
             "  --out-dir {params.rundir} --strict {params.sets} && "
-            " {TOOLS} final-snapshot --summary {output.summary} --run-dir {params.rundir} "
+            " python3 -m pipelines.tools final-snapshot --summary {output.summary} --run-dir {params.rundir} "
             "  --require > {params.rundir}/final_snapshot.txt && "
-            " {PY} -m ics glass-extract --snapshot $(cat {params.rundir}/final_snapshot.txt) "
+            " python3 -m ics glass-extract --snapshot $(cat {params.rundir}/final_snapshot.txt) "
             "  --out {output.glass}) > {log} 2>&1"

@@ -4,25 +4,6 @@
 # Sod label n needs the glasses 2n (left) and n (right); Evrard needs no glass.
 
 
-def ic_glass_inputs(w):
-    """Glass inputs of an IC: {glass} (Sedov, Gresho), {high, low} (Sod), none (Evrard)."""
-    if w.test == "sod":
-        return {"high": glass_file(glass_scheme(w.scheme), w.kernel, 2 * int(w.n)),
-                "low": glass_file(glass_scheme(w.scheme), w.kernel, int(w.n))}
-    if w.test == "evrard":
-        return {}
-    return {"glass": glass_file(glass_scheme(w.scheme), w.kernel, int(w.n))}
-
-
-def ic_command(w, input):
-    """The ics sub-command line (without the common options) of this test."""
-    if w.test == "sod":
-        return f"sod --glass-high {input.high} --glass-low {input.low} --n {w.n}"
-    if w.test == "evrard":
-        return f"evrard --n {w.n}"
-    return f"{w.test} --glass {input.glass} --n {w.n}"
-
-
 rule ic:
     input:
         unpack(ic_glass_inputs),
@@ -41,7 +22,7 @@ rule ic:
         command=lambda w, input: ic_command(w, input),
         eta=CFG["eta"],
     shell:
-        "{PY} -m ics {params.command} --scheme {wildcards.scheme} --kernel {wildcards.kernel} "
+        "python3 -m ics {params.command} --scheme {wildcards.scheme} --kernel {wildcards.kernel} "
         "--eta {params.eta} --out-ic {output.ic} --out-params {output.params} > {log} 2>&1"
 
 
@@ -57,4 +38,4 @@ rule evrard_reference:
         mem_mb=python_mem_mb(lambda w: int(w.shells)),
         runtime=python_runtime(lambda w: int(w.shells)),
     shell:
-        "{PY} -m analysis evrard-reference --shells {wildcards.shells} --out {output} > {log} 2>&1"
+        "python3 -m analysis evrard-reference --shells {wildcards.shells} --out {output} > {log} 2>&1"

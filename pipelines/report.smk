@@ -1,29 +1,5 @@
 # Stage "report": figures (analysis plot-profile, plot-convergence, plot-glass-energy) and the
 # report page results/<study>/report/index.html (+ report.pdf, images beside it).
-FIG = f"{R}/figures"
-
-
-def base_runs(test, kernel=None, n=None):
-    return [r for r in RUNS if r["test"] == test and r["variant"] == BASE
-            and (kernel is None or r["kernel"] == kernel) and (n is None or r["n"] == n)]
-
-
-def fiducial_runs(test, kernel):
-    """Base runs at the fiducial label (or the largest label run, if the fiducial is not run)."""
-    runs = base_runs(test, kernel)
-    labels = {r["n"] for r in runs}
-    n = fiducial(test) if fiducial(test) in labels else max(labels)
-    return [r for r in runs if r["n"] == n]
-
-
-def profile_inputs(w):
-    out = {"summaries": [f"{run_dir(r['test'], r['scheme'], r['kernel'], r['n'], BASE)}/run_summary.json"
-                         for r in fiducial_runs(w.test, w.kernel)]}
-    if w.test == "evrard":
-        out["reference"] = evrard_reference_file()
-    return out
-
-
 rule profile_figure:
     input:
         unpack(profile_inputs),
@@ -45,7 +21,7 @@ rule profile_figure:
         options=f"--sod-variant {CFG['score']['sod_variant']} "
                 f"--gresho-radius {CFG['score']['gresho_radius']}",
     shell:
-        "{TOOLS} profile --test {wildcards.test} --summaries {input.summaries} "
+        "python3 -m pipelines.tools profile --test {wildcards.test} --summaries {input.summaries} "
         "--schemes {params.schemes} {params.reference} "
         "{params.options} --out {params.prefix} > {log} 2>&1"
 
@@ -70,13 +46,8 @@ rule convergence_figure:
         fiducial=lambda w: fiducial(w.test),
         muted=" ".join(CFG["report"].get("muted") or []),
     shell:
-        "{TOOLS} convergence --test {wildcards.test} --kernel {wildcards.kernel} --records {input} "
+        "python3 -m pipelines.tools convergence --test {wildcards.test} --kernel {wildcards.kernel} --records {input} "
         "--fiducial {params.fiducial} --muted {params.muted} --out {params.prefix} > {log} 2>&1"
-
-
-def glass_figure_inputs(w):
-    return [f"{glass_dir(s, k, g)}/statistics.txt" for s, k, g in GLASSES
-            if k == w.kernel and g == int(w.n)]
 
 
 rule glass_figure:
@@ -97,21 +68,8 @@ rule glass_figure:
         prefix=lambda w: f"{FIG}/glass_energy_{w.kernel}_n{w.n}",
         labels=lambda w: " ".join(s for s, k, g in GLASSES if k == w.kernel and g == int(w.n)),
     shell:
-        "{PY} -m analysis plot-glass-energy --stats {input} --labels {params.labels} "
+        "python3 -m analysis plot-glass-energy --stats {input} --labels {params.labels} "
         "--out {params.prefix} > {log} 2>&1"
-
-
-TEST_KERNELS = sorted({(r["test"], r["kernel"]) for r in RUNS if r["variant"] == BASE},
-                      key=lambda x: (TEST_NAMES.index(x[0]), x[1]))
-GLASS_FIGURES = sorted({(k, g) for _, k, g in GLASSES})
-
-
-def report_figures():
-    out = []
-    for t, k in TEST_KERNELS:
-        out += [f"{FIG}/profile_{t}_{k}.png", f"{FIG}/convergence_{t}_{k}.png"]
-    out += [f"{FIG}/glass_energy_{k}_n{g}.png" for k, g in GLASS_FIGURES]
-    return out
 
 
 rule report:
@@ -137,13 +95,14 @@ rule report:
         mem_mb=python_mem_mb(lambda w: len(RUNS) + len(GLASSES)),
         runtime=python_runtime(lambda w: len(RUNS) + len(GLASSES)),
     params:
-        outdir=f"{R}/report",
+        study=STUDY,
+        outdir=lambda w, output: os.path.dirname(output.html),
         fiducial=" ".join(f"{t}={fiducial(t)}" for t in TESTS),
         title=CFG["report"].get("title", "SPH Arena study"),
         scan_params=" ".join(s["parameter"] for s in SCANS) or "none",
     shell:
-        "{PY} -m analysis report --study {STUDY} --title '{params.title}' --records {input.records} "
+        "python3 -m analysis report --study {params.study} --title '{params.title}' --records {input.records} "
         "--stress-records {input.stress} --figures {input.figures} --glass-summaries {input.glass_summaries} "
         "--glass-quality {input.glass_quality} --engine-stamp {input.stamp} "
         "--configs {input.configs} {input.schemes} --fiducial {params.fiducial} "
-        "--repo {ROOT} --out-dir {params.outdir} > {log} 2>&1"
+        "--out-dir {params.outdir} > {log} 2>&1"

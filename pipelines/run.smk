@@ -14,14 +14,6 @@
 # report shows them as failed. Exit 1 (bad input) fails the rule: that is a pipeline bug.
 
 
-def run_sets(w):
-    """`--set` options of a run: the scheme's fixed parameters, then the scanned parameter."""
-    sets = scheme_sets(w.scheme)
-    if w.variant != BASE:
-        sets += f" --set '{w.variant}'"
-    return sets
-
-
 rule run:
     input:
         unpack(lambda w: engine_inputs()),
@@ -42,5 +34,5 @@ rule run:
         sets=run_sets,
         rundir=lambda w: run_dir(w.test, w.scheme, w.kernel, w.n, w.variant),
     shell:
-        "{TOOLS} run-engine --arena {input.binary} --params {input.params} --threads {threads} "
+        "python3 -m pipelines.tools run-engine --arena {input.binary} --params {input.params} --threads {threads} "
         "--out-dir {params.rundir} {params.sets} > {log} 2>&1"

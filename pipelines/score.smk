@@ -3,17 +3,6 @@
 # L1 values. Then the study's scores CSV (one row per run).
 
 
-def score_inputs(w):
-    out = {"summary": f"{R}/runs/{w.test}/{w.scheme}/{w.kernel}/n{w.n}/{w.variant}/run_summary.json"}
-    if w.test == "evrard":
-        out["reference"] = evrard_reference_file()
-    return out
-
-
-def score_label(w):
-    return run_label(dict(test=w.test, scheme=w.scheme, kernel=w.kernel, n=w.n, variant=w.variant))
-
-
 rule score:
     input:
         unpack(score_inputs),
@@ -33,7 +22,7 @@ rule score:
         options=f"--sod-variant {CFG['score']['sod_variant']} "
                 f"--gresho-radius {CFG['score']['gresho_radius']}",
     shell:
-        "{TOOLS} score --test {wildcards.test} --summary {input.summary} {params.reference} "
+        "python3 -m pipelines.tools score --test {wildcards.test} --summary {input.summary} {params.reference} "
         "--n {wildcards.n} --scheme {wildcards.scheme} --kernel {wildcards.kernel} "
         "--variant '{wildcards.variant}' --label '{params.label}' {params.options} "
         "--out {output} > {log} 2>&1"
@@ -53,4 +42,4 @@ rule scores_csv:
         mem_mb=python_mem_mb(lambda w: len(RUNS)),
         runtime=python_runtime(lambda w: len(RUNS)),
     shell:
-        "{PY} -m analysis collect-scores --records {input} --out {output} > {log} 2>&1"
+        "python3 -m analysis collect-scores --records {input} --out {output} > {log} 2>&1"

@@ -8,85 +8,7 @@
 # A run that fails (exit 2), crashes or hits the wall limit is a result (pipelines/tools.py run-engine);
 # only exit 1 (bad input: an IC or pipeline bug) fails the rule.
 
-import re
-
-STRESS_DEFAULTS = {"scenes": [], "schemes": None, "kernels": None, "kernels_by_scheme": {},
-                   "scene_dir": "stress", "jitter": 0.05, "seed": 0, "timeout": 900, "nice": 10,
-                   "threads": None}
-SCFG = _merge(STRESS_DEFAULTS, CFG.get("stress") or {})
-STRESS_SCENES = [str(s) for s in (SCFG["scenes"] or [])]
-STRESS_SCHEMES = _scheme_list(SCFG["schemes"]) if SCFG["schemes"] is not None else SCHEMES
-STRESS_KERNELS = [str(k) for k in (SCFG["kernels"] or KERNELS)]
-STRESS_THREADS = int(SCFG["threads"] or THREADS)
-STRESS_DIR = _repo_path(SCFG["scene_dir"])
-SR = f"{R}/stress"
-
-
-def stress_scene_file(scene):
-    return str(STRESS_DIR / f"{scene}.yaml")
-
-
-def _load_stress_scene(scene):
-    path = Path(stress_scene_file(scene))
-    if not path.exists():
-        raise ValueError(f"stress scene {scene!r}: no file {path}")
-    spec = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    if "ic" not in spec:
-        raise ValueError(f"{path}: no `ic:` command")
-    return spec
-
-
-STRESS_SPECS = {s: _load_stress_scene(s) for s in STRESS_SCENES}
-# `kernels_by_scheme: {gizmo-mfm: [wendland-c2]}` narrows the kernels of a scheme (the GIZMO
-# schemes cost ~10x an SPH run on these scenes).
-_BY_SCHEME = {str(k): [str(x) for x in v] for k, v in (SCFG["kernels_by_scheme"] or {}).items()}
-STRESS_RUNS = [dict(scene=s, scheme=sc, kernel=k)
-               for s in STRESS_SCENES for sc in STRESS_SCHEMES for k in _BY_SCHEME.get(sc, STRESS_KERNELS)]
-
-
-def stress_grids(scene):
-    """Lattice sizes N of the `{gridN}` placeholders in the scene's IC command."""
-    return sorted({int(n) for n in re.findall(r"\{grid(\d+)\}", STRESS_SPECS[scene]["ic"])})
-
-
-def stress_grid_file(n):
-    return f"{SR}/grid/grid_{n}.hdf5"
-
-
-def stress_run_dir(scene, scheme, kernel):
-    return f"{SR}/runs/{scene}/{scheme}/{kernel}"
-
-
-def stress_record_file(scene, scheme, kernel):
-    return f"{SR}/records/{scene}/{scheme}/{kernel}.json"
-
-
-def stress_records():
-    return [stress_record_file(r["scene"], r["scheme"], r["kernel"]) for r in STRESS_RUNS]
-
-
-def stress_targets():
-    """What `rule all` needs from this stage (nothing when the suite is off)."""
-    return [f"{SR}/matrix.csv", f"{SR}/matrix.png"] if STRESS_RUNS else []
-
-
-def stress_particles(w):
-    """Particles of a stress scene: its lattices' (the IC tools build on them), at least 64^3."""
-    return sum(n**3 for n in stress_grids(w.scene)) or 64**3
-
-
-def stress_ic_command(w):
-    command = STRESS_SPECS[w.scene]["ic"]
-    for n in stress_grids(w.scene):
-        command = command.replace(f"{{grid{n}}}", stress_grid_file(n))
-    return command
-
-
-def stress_sets(w):
-    sets = scheme_sets(w.scheme)
-    for key, value in (STRESS_SPECS[w.scene].get("sets") or {}).items():
-        sets += f" --set '{key}={_fmt_value(value)}'"
-    return sets
+include: "stress_plan.smk"
 
 
 if STRESS_RUNS:
@@ -107,7 +29,7 @@ if STRESS_RUNS:
             jitter=SCFG["jitter"],
             seed=SCFG["seed"],
         shell:
-            "{PY} -m ics grid --n {wildcards.n} --jitter {params.jitter} --seed {params.seed} "
+            "python3 -m ics grid --n {wildcards.n} --jitter {params.jitter} --seed {params.seed} "
             "--out-ic {output} > {log} 2>&1"
 
     rule stress_ic:
@@ -127,7 +49,7 @@ if STRESS_RUNS:
             command=stress_ic_command,
             eta=CFG["eta"],
         shell:
-            "{PY} -m ics {params.command} --scheme {wildcards.scheme} --kernel {wildcards.kernel} "
+            "python3 -m ics {params.command} --scheme {wildcards.scheme} --kernel {wildcards.kernel} "
             "--eta {params.eta} --out-ic {output.ic} --out-params {output.params} > {log} 2>&1"
 
     rule stress_run:
@@ -153,7 +75,7 @@ if STRESS_RUNS:
             timeout=SCFG["timeout"],
             nice=f"--nice {SCFG['nice']}" if SCFG.get("nice") is not None else "",
         shell:
-            "{TOOLS} run-engine --arena {input.binary} --params {input.params} "
+            "python3 -m pipelines.tools run-engine --arena {input.binary} --params {input.params} "
             "--threads {threads} --timeout {params.timeout} {params.nice} --out-dir {params.rundir} "
             "{params.sets} > {log} 2>&1"
 
@@ -170,7 +92,7 @@ if STRESS_RUNS:
             mem_mb=python_mem_mb(stress_particles),
             runtime=python_runtime(stress_particles),
         shell:
-            "{PY} -m analysis stress-classify --scene {input.scene} --summary {input.summary} "
+            "python3 -m analysis stress-classify --scene {input.scene} --summary {input.summary} "
             "--scheme {wildcards.scheme} --kernel {wildcards.kernel} --out {output} > {log} 2>&1"
 
     rule stress_matrix:
@@ -186,6 +108,6 @@ if STRESS_RUNS:
             mem_mb=python_mem_mb(lambda w: len(STRESS_RUNS)),
             runtime=python_runtime(lambda w: len(STRESS_RUNS)),
         params:
-            prefix=f"{SR}/matrix",
+            prefix=lambda w, output: os.path.splitext(output.csv)[0],
         shell:
-            "{PY} -m analysis stress-matrix --records {input} --out {params.prefix} > {log} 2>&1"
+            "python3 -m analysis stress-matrix --records {input} --out {params.prefix} > {log} 2>&1"
