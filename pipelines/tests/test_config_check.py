@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import resource
 import shutil
 import subprocess
@@ -92,3 +93,16 @@ def test_snakemake_refuses_a_bad_config_before_any_job(tmp_path, override, key):
     assert "job" not in proc.stdout.lower()
     assert sorted(p.name for p in tmp_path.iterdir()) == []  # not even the engine stamp
     assert cpu < 2.0, f"{cpu:.2f} s CPU"
+
+
+@pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)")
+@pytest.mark.parametrize("name", ["tiny", "stress_tiny"])
+def test_snakemake_lint_gives_only_the_conda_advice(tmp_path, name):
+    """Debian's packages are the environment (pipelines/README.md), so no rule names a conda
+    environment; every other lint of Snakemake's is fixed, for the study and the stress rules."""
+    proc = subprocess.run([SNAKEMAKE, "--lint", "json", "-s", str(ROOT / "Snakefile"), "--directory",
+                           str(tmp_path), "--configfile", str(ROOT / "configs" / f"{name}.yaml")],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    lints = json.loads(proc.stdout)
+    titles = {lint["title"] for kind in lints.values() for item in kind for lint in item["lints"]}
+    assert titles == {"Specify a conda environment or container for each rule."}, titles
