@@ -17,6 +17,8 @@ import os
 import subprocess
 from pathlib import Path
 
+from toolbox.atomic import write_text
+
 ROOT = Path(__file__).resolve().parent.parent
 # "version" is the former name of "sources" (the stamp was `arena --version`); still accepted.
 STAMP_MODES = ("sources", "hash", "version")
@@ -116,8 +118,6 @@ def refresh_stamp(path: str | os.PathLike[str], binary: str | os.PathLike[str] |
                   mode: str = "sources", root: str | os.PathLike[str] = ROOT) -> tuple[str, bool]:
     """Rewrite the stamp file only if its text changed (its mtime then moves only when the
     engine does); returns (text, whether it was written)."""
-    from toolbox.atomic import write_text
-
     text = stamp_text(binary, mode, root)
     stamp = Path(path)
     if stamp.exists() and stamp.read_text(encoding="utf-8") == text:
