@@ -8,6 +8,7 @@
 #include <set>
 
 #include "neighbours/neighbour_lists.hpp"
+#include "neighbours/permute.hpp"
 #include "neighbours/tree.hpp"
 
 using namespace arena;
@@ -132,6 +133,59 @@ TEST(NeighbourTree, MortonOrderIsAPermutation) {
   auto order = NeighbourTree::morton_order(c.x, c.box);
   std::sort(order.begin(), order.end());
   for (std::uint32_t k = 0; k < order.size(); ++k) ASSERT_EQ(order[k], k);
+}
+
+// Lists store partners as 16-bit offsets from i, with an escape for farther ones: on 70 000
+// particles (periodic), partners across the Morton order's octant seams lie more than 32 767
+// indices away, so both encodings are exercised; the decoded lists must still be exact, in order.
+TEST(NeighbourLists, FarPartnersSurviveTheCompactEncoding) {
+  const std::size_t n = 70000;
+  Cloud c;
+  c.box.periodic = true;
+  c.box.size = {1.0, 1.0, 1.0};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t i = 0; i < n; ++i) c.x.push_back({u(rng), u(rng), u(rng)});
+  const auto order = NeighbourTree::morton_order(c.x, c.box);
+  Cloud sorted = c;
+  for (std::size_t k = 0; k < n; ++k) sorted.x[k] = c.x[order[k]];
+  sorted.H.assign(n, 0.03);  // ~8 partners each
+  NeighbourTree tree;
+  tree.build(sorted.x, sorted.H, sorted.box);
+  NeighbourLists lists;
+  lists.build(tree, sorted.x, sorted.H, 1.0);
+  std::size_t far = 0, checked = 0;
+  for (std::uint32_t i = 0; i < n; i += 97) {
+    const auto list = lists.of(i);
+    const std::vector<std::uint32_t> decoded(list.begin(), list.end());
+    ASSERT_EQ(decoded.size(), list.size());
+    const std::set<std::uint32_t> found(decoded.begin(), decoded.end());
+    ASSERT_EQ(found, brute_force(sorted, i, WalkKind::symmetric)) << "particle " << i;
+    for (const auto j : decoded) far += (j > i ? j - i : i - j) > 32767;
+    checked += decoded.size();
+  }
+  EXPECT_GT(far, 10u);       // the escape encoding was exercised
+  EXPECT_GT(checked, 2000u);
+}
+
+// The in-place reorder gives exactly the sorted copy, for the Morton order of a real cloud (long
+// cycles) and for the identity and a single swap (cycles of length 1 and 2).
+TEST(PermuteInPlace, EqualsTheSortedCopy) {
+  const Cloud c = random_cloud(true, 5000, 9);
+  std::vector<Vec3> shuffled = c.x;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937_64(4));
+  const auto order = NeighbourTree::morton_order(shuffled, c.box);
+  std::vector<Vec3> copy(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) copy[k] = shuffled[order[k]];
+  permute_in_place(shuffled, order);
+  for (std::size_t k = 0; k < copy.size(); ++k) ASSERT_EQ(norm2(shuffled[k] - copy[k]), 0.0) << k;
+  std::vector<int> v{10, 11, 12, 13};
+  permute_in_place(v, {0, 1, 2, 3});
+  EXPECT_EQ(v, (std::vector<int>{10, 11, 12, 13}));
+  permute_in_place(v, {0, 2, 1, 3});
+  EXPECT_EQ(v, (std::vector<int>{10, 12, 11, 13}));
+  permute_in_place(v, {3, 0, 1, 2});
+  EXPECT_EQ(v, (std::vector<int>{13, 10, 12, 11}));
 }
 
 TEST(NeighbourLists, MatchBruteForcePeriodic) { check_lists_against_brute_force(true, 21); }

@@ -8,6 +8,18 @@ namespace arena {
 
 namespace {
 
+// Appends partner j of particle i in the 16-bit encoding (see neighbour_lists.hpp).
+inline void encode(std::vector<std::uint16_t>& out, std::uint32_t i, std::uint32_t j) {
+  const std::int64_t d = static_cast<std::int64_t>(j) - static_cast<std::int64_t>(i);
+  if (d > -32768 && d <= 32767) {
+    out.push_back(static_cast<std::uint16_t>(static_cast<std::int16_t>(d)));
+  } else {
+    out.push_back(NeighbourList16::escape);
+    out.push_back(static_cast<std::uint16_t>(j & 0xffffU));
+    out.push_back(static_cast<std::uint16_t>(j >> 16));
+  }
+}
+
 // The particles of a leaf's hit leaves, shifted next to it, as separate coordinate arrays: each
 // particle of the leaf then screens them all in one vectorised pass (no per-pair image search).
 struct Candidates {
@@ -63,6 +75,7 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
     out.clear();
     std::vector<LeafHit> hits;
     Candidates candidates;
+    std::vector<std::uint32_t> found;  // one particle's partners before encoding
 #pragma omp for schedule(dynamic, 4)
     for (std::size_t l = 0; l < leaves.size(); ++l) {
       const TreeNode& node = tree.nodes()[leaves[l]];
@@ -73,20 +86,27 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
       for (auto i = node.begin; i < node.end; ++i) {
         const double Ri = scale * H[i];
         radius_[i] = Ri;
-        const auto offset = static_cast<std::uint32_t>(out.size());
+        found.clear();
         if (one_image) {
-          candidates.screen(i, x[i], Ri, out);
+          candidates.screen(i, x[i], Ri, found);
         } else {
           for (const auto& hit : hits)
             for (auto j = hit.begin; j < hit.end; ++j) {
               const double R = std::max(Ri, scale * H[j]);
-              if (j != i && norm2(box.nearest(x[i] - x[j])) < R * R) out.push_back(j);
+              if (j != i && norm2(box.nearest(x[i] - x[j])) < R * R) found.push_back(j);
             }
         }
-        spans_[i] = {chunk, offset, static_cast<std::uint32_t>(out.size()) - offset};
+        spans_[i] = {chunk, static_cast<std::uint32_t>(out.size()), static_cast<std::uint32_t>(found.size())};
+        for (const auto j : found) encode(out, i, j);
       }
     }
   }
+}
+
+std::size_t NeighbourLists::bytes() const {
+  std::size_t words = 0;
+  for (const auto& c : chunks_) words += c.capacity();
+  return words * sizeof(std::uint16_t) + spans_.capacity() * sizeof(Span) + radius_.capacity() * sizeof(double);
 }
 
 }  // namespace arena
