@@ -13,6 +13,7 @@ option(ARENA_NATIVE "Optimise for the host CPU (-march=native)" ON)
 option(ARENA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ARENA_TESTS "Build the GoogleTest suite" ON)
 option(ARENA_FUZZ "Build only the libFuzzer targets of engine/fuzz (clang; scripts/fuzz.sh uses build-fuzz/)" OFF)
+option(ARENA_WERROR "Treat compiler warnings as errors (scripts/test.sh sets it)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -23,6 +24,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(ARENA_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(ARENA_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -33,14 +37,6 @@ if(ARENA_SANITIZE)
   # Any finding fails the process (and so the test), not just a message.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-endif()
-
-# The git commit goes into --version, snapshots and run summaries.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE ARENA_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT ARENA_GIT_COMMIT)
-  set(ARENA_GIT_COMMIT "unknown")
 endif()
 
 if(ARENA_TESTS)

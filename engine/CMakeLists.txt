@@ -6,10 +6,18 @@ endif()
 file(GLOB_RECURSE ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER ARENA_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 
-add_library(arena_core STATIC ${ARENA_SOURCES})
+# The commit goes into --version, snapshots, run summaries and restart files through one generated
+# file, rewritten at every build only when the commit (or the dirty flag) changed.
+set(ARENA_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_custom_target(arena_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DARENA_VERSION=${PROJECT_VERSION}
+    -DIN=${CMAKE_CURRENT_SOURCE_DIR}/src/core/version.cpp.in -DOUT=${ARENA_VERSION_CPP}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${ARENA_VERSION_CPP} VERBATIM)
+
+add_library(arena_core STATIC ${ARENA_SOURCES} ${ARENA_VERSION_CPP})
+add_dependencies(arena_core arena_version)
 target_include_directories(arena_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(arena_core PUBLIC ARENA_GIT_COMMIT="${ARENA_GIT_COMMIT}"
-  ARENA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(arena_core PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp spdlog::spdlog OpenMP::OpenMP_CXX)
 
 add_executable(arena src/main.cpp)

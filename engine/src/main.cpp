@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/errors.hpp"
+#include "core/version.hpp"
 #include "restart/restart_file.hpp"
 #include "restart/termination.hpp"
 #include "sim/run.hpp"
@@ -24,7 +25,8 @@ int max_threads() { return std::max(1024, 4 * static_cast<int>(std::thread::hard
 
 int main(int argc, char** argv) {
   CLI::App app{"SPH Arena: SPH and SPH-ALE schemes on the same loops"};
-  app.set_version_flag("--version", std::string("arena ") + ARENA_VERSION + " (commit " + ARENA_GIT_COMMIT + ")");
+  app.set_version_flag("--version",
+                       std::string("arena ") + arena::engine_version() + " (commit " + arena::git_commit() + ")");
   app.require_subcommand(1);
 
   auto* run = app.add_subcommand("run", "Run a simulation from a parameter file");
@@ -99,8 +101,8 @@ int main(int argc, char** argv) {
     config.overrides = overrides;
     config.overwrite = overwrite;
     if (!restart_dir.empty()) config.resume_from = config.restart_dir = restart_dir;
-    spdlog::info("arena {} (commit {}): {} with {} on {} threads", ARENA_VERSION, ARENA_GIT_COMMIT, config.scheme,
-                 config.kernel, omp_get_max_threads());
+    spdlog::info("arena {} (commit {}): {} with {} on {} threads", arena::engine_version(), arena::git_commit(),
+                 config.scheme, config.kernel, omp_get_max_threads());
     arena::run_simulation(file, config);
     spdlog::info("done");
   } catch (const arena::InputError& e) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/version.hpp"
 #include "hydro/scheme_concept.hpp"
 #include "io/hdf5_io.hpp"
 #include "io/output_field.hpp"
@@ -25,7 +26,7 @@ SnapshotData snapshot_data(const std::vector<typename S::Part>& parts, double t,
   data.scheme = std::string(S::name);
   data.scheme_description = std::string(S::description);
   data.kernel = std::string(K::name);
-  data.git_commit = ARENA_GIT_COMMIT;
+  data.git_commit = git_commit();
   data.eta = config.h_solver.eta;
   data.kernel_gamma = K::gamma;
   data.neighbours = kernels::neighbour_number<K>(config.h_solver.eta);

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "core/errors.hpp"
+#include "core/version.hpp"
 #include "io/hdf5_io.hpp"
 #include "restart/restart_file.hpp"
 #include "sim/output_directory.hpp"
@@ -20,9 +21,9 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
     if (header.scheme != S::name || header.kernel != K::name)
       throw InputError(restart.origin() + ": written by a " + header.scheme + "/" + header.kernel + " run, not " +
                        std::string(S::name) + "/" + std::string(K::name));
-    if (header.git_commit != ARENA_GIT_COMMIT)
+    if (header.git_commit != git_commit())
       spdlog::warn("{}: written by arena commit {}, this is {}: the continued run may differ from an uninterrupted one",
-                   restart.origin(), header.git_commit, ARENA_GIT_COMMIT);
+                   restart.origin(), header.git_commit, git_commit());
     prepare_output_directory(config);
     InitialConditions ic;
     ic.box = restart.get<Box>();

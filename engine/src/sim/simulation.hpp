@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/version.hpp"
 #include "diagnostics/format_number.hpp"
 #include "diagnostics/health.hpp"
 #include "diagnostics/run_summary.hpp"
@@ -70,7 +71,7 @@ class Simulation {
     if (config_.gravity) gravity_.emplace(config_);
     summary_.scheme = std::string(S::name);
     summary_.kernel = std::string(K::name);
-    summary_.git_commit = ARENA_GIT_COMMIT;
+    summary_.git_commit = git_commit();
     summary_.num_particles = parts_.size();
     summary_.threads = omp_get_max_threads();
     summary_.parameter_file = config_.parameter_file;
@@ -156,7 +157,7 @@ class Simulation {
   // an uninterrupted one at the same thread count.
   void save_state(RestartWriter& out, double wall_seconds) const {
     out.put_header({std::filesystem::absolute(config_.parameter_file).string(), config_.overrides, std::string(S::name),
-                    std::string(K::name), ARENA_GIT_COMMIT, time(), summary_.steps});
+                    std::string(K::name), git_commit(), time(), summary_.steps});
     out.put(search_.box());
     out.put<std::uint64_t>(sizeof(Part));
     out.put<std::uint64_t>(parameters_.size());
