@@ -89,10 +89,9 @@ void gradient_loop(Cloud& c, Field&& field) {
   for (std::size_t i = 0; i < c.parts.size(); ++i) {
     GizmoPart& p = c.parts[i];
     auto sums = GizmoMfm::gradient_begin(p);
-    for_each_gather_pair(
-        c, i, [&](const GizmoPart& pj, const DensityPair& pair) {
-          GizmoMfm::gradient_pair(sums, p, GizmoMfm::gradient_source(pj), pair);
-        });
+    for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair& pair) {
+      GizmoMfm::gradient_pair(sums, p, GizmoMfm::gradient_source(pj), pair);
+    });
     GizmoMfm::gradient_finish(p, sums);
   }
 }

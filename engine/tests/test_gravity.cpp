@@ -97,8 +97,7 @@ struct Forces {
   std::vector<double> pot;
 };
 
-Forces tree_forces(const Particles& p, const GravityParams& par,
-                   const std::vector<std::size_t>& targets) {
+Forces tree_forces(const Particles& p, const GravityParams& par, const std::vector<std::size_t>& targets) {
   TreeGravity tree(par);
   tree.build(p.pos, p.mass);
   Forces f{std::vector<Vec3>(p.pos.size()), std::vector<double>(p.pos.size())};
@@ -107,8 +106,7 @@ Forces tree_forces(const Particles& p, const GravityParams& par,
 }
 
 // Tree forces with the relative opening criterion, given each particle's previous |a|.
-Forces tree_forces_relative(const Particles& p, const GravityParams& par,
-                            const std::vector<std::size_t>& targets,
+Forces tree_forces_relative(const Particles& p, const GravityParams& par, const std::vector<std::size_t>& targets,
                             const std::vector<double>& a_old, std::size_t* interactions = nullptr) {
   TreeGravity tree(par);
   tree.build(p.pos, p.mass);
@@ -124,8 +122,7 @@ std::vector<double> magnitudes(const std::vector<Vec3>& a) {
   return m;
 }
 
-Forces direct_forces(const Particles& p, const GravityParams& par,
-                     const std::vector<std::size_t>& targets) {
+Forces direct_forces(const Particles& p, const GravityParams& par, const std::vector<std::size_t>& targets) {
   Forces f{std::vector<Vec3>(p.pos.size()), std::vector<double>(p.pos.size())};
   direct_summation(p.pos, p.mass, targets, par, f.acc, f.pot);
   return f;
@@ -177,8 +174,7 @@ TEST(GravitySoftening, ForceIsMinusGradientOfPotential) {
     const double r = u * k.H, h = 1e-6 * k.H;
     const double dphi = (k.potential(r + h, Gm) - k.potential(r - h, Gm)) / (2 * h);
     // radial acceleration -dphi/dr = -force_factor * r
-    EXPECT_NEAR(-dphi, -k.force_factor(r, Gm) * r, 1e-6 * std::abs(k.force_factor(r, Gm) * r))
-        << "u=" << u;
+    EXPECT_NEAR(-dphi, -k.force_factor(r, Gm) * r, 1e-6 * std::abs(k.force_factor(r, Gm) * r)) << "u=" << u;
   }
   // Smooth across H_g: first derivative of the force also continuous (C2 kernel).
   const double H = k.H, h = 1e-7 * H;
@@ -242,8 +238,7 @@ TEST(TreeGravity, QuadrupoleTruncationErrorScalesAsThetaCubed) {
   std::vector<std::size_t> t{40, 41, 42};
   Forces tree = tree_forces(p, par, t), ref = direct_forces(p, par, t);
   double err[3];
-  for (int k = 0; k < 3; ++k)
-    err[k] = norm(tree.acc[t[k]] - ref.acc[t[k]]) / norm(ref.acc[t[k]]);
+  for (int k = 0; k < 3; ++k) err[k] = norm(tree.acc[t[k]] - ref.acc[t[k]]) / norm(ref.acc[t[k]]);
   EXPECT_GT(err[0], 1e-7);  // the expansion was used
   EXPECT_NEAR(std::log2(err[0] / err[1]), 3.0, 0.6);
   EXPECT_NEAR(std::log2(err[1] / err[2]), 3.0, 0.6);
@@ -287,8 +282,7 @@ Particles two_tight_clusters(double eps) {
   Rng u(8);
   Particles p;
   for (int c = 0; c < 2; ++c)
-    for (int i = 0; i < 30; ++i)
-      p.pos.push_back(Vec3{2 * eps * c, 0, 0} + Vec3{u(), u(), u()} * (0.02 * eps));
+    for (int i = 0; i < 30; ++i) p.pos.push_back(Vec3{2 * eps * c, 0, 0} + Vec3{u(), u(), u()} * (0.02 * eps));
   p.mass.assign(p.pos.size(), 1.0 / 60);
   return p;
 }
@@ -425,8 +419,8 @@ TEST(TreeGravity, RefitAfterMotionStaysAccurate) {
 
 // At the default settings: RMS relative error < 1e-3 with a_old from an exact direct-summation
 // pass and from a first (geometric) tree pass, which is what the engine does.
-void check_relative_accuracy(const Particles& p, const std::vector<std::size_t>& t,
-                             const Forces& ref_all, const Forces& ref) {
+void check_relative_accuracy(const Particles& p, const std::vector<std::size_t>& t, const Forces& ref_all,
+                             const Forces& ref) {
   const GravityParams par;
   const auto all = all_indices(p.pos.size());
   const Forces first = tree_forces(p, par, all);  // geometric: no previous accelerations

@@ -105,8 +105,8 @@ TYPED_TEST(SchemeTest, NeighbourListScaleDoesNotChangeResults) {
   for (double scale : {1.16, 1.25, 2.0}) {
     auto config = test::config_for("list_scale", 0.05);
     config.list_scale = scale;
-    Simulation<S, Wendland> sim(config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))),
-                                ic, {});
+    Simulation<S, Wendland> sim(
+        config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
     sim.initialise();
     while (!sim.finished()) sim.step();
     builds.push_back(sim.summary().list_builds);

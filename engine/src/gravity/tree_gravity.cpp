@@ -41,8 +41,7 @@ inline double point_box_dist2(double x, double y, double z, const double* lo, co
 }
 
 // Squared distance between two axis-aligned boxes (0 if they overlap).
-inline double box_box_dist2(const double* alo, const double* ahi, const double* blo,
-                            const double* bhi) {
+inline double box_box_dist2(const double* alo, const double* ahi, const double* blo, const double* bhi) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) d2 += sq(std::max({alo[k] - bhi[k], 0.0, blo[k] - ahi[k]}));
   return d2;
@@ -52,8 +51,6 @@ inline double box_box_dist2(const double* alo, const double* ahi, const double* 
 // accumulators held in registers while the interaction list streams past. Every lane runs the same
 // instructions, so a target's result does not depend on its lane or on the other targets.
 constexpr std::size_t kLanes = 8;
-
-
 
 }  // namespace
 
@@ -65,8 +62,7 @@ struct TreeGravity::Scratch {
   std::vector<double> px, py, pz, pm, pid;
 
   void clear() {
-    for (auto* v : {&cx, &cy, &cz, &m, &qxx, &qxy, &qxz, &qyy, &qyz, &qzz, &px, &py, &pz, &pm, &pid})
-      v->clear();
+    for (auto* v : {&cx, &cy, &cz, &m, &qxx, &qxy, &qxz, &qyy, &qyz, &qzz, &px, &py, &pz, &pm, &pid}) v->clear();
   }
 };
 
@@ -74,10 +70,9 @@ namespace {
 
 // Sums the interaction lists onto kLanes targets (PHYSICS §4 pair formulas for the particles;
 // Newtonian monopole + quadrupole for the nodes). Accumulators exclude G.
-void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx,
-                    const double* __restrict ty, const double* __restrict tz,
-                    const double* __restrict tid, double* __restrict oax, double* __restrict oay,
-                    double* __restrict oaz, double* __restrict oph, double H2, double H_inv,
+void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx, const double* __restrict ty,
+                    const double* __restrict tz, const double* __restrict tid, double* __restrict oax,
+                    double* __restrict oay, double* __restrict oaz, double* __restrict oph, double H2, double H_inv,
                     double H_inv3) {
   alignas(64) double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {}, ph[kLanes] = {};
   alignas(64) double x[kLanes], y[kLanes], z[kLanes], id[kLanes];
@@ -166,15 +161,13 @@ TreeGravity::TreeGravity(GravityParams params) : params_(params), kernel_(params
     throw std::invalid_argument("TreeGravity: theta_max must be in [0, 1)");
   if (!(params_.alpha >= 0.0) || !std::isfinite(params_.alpha))
     throw std::invalid_argument("TreeGravity: alpha must be finite and >= 0");
-  if (params_.plummer_softening < 0.0)
-    throw std::invalid_argument("TreeGravity: plummer_softening must be >= 0");
+  if (params_.plummer_softening < 0.0) throw std::invalid_argument("TreeGravity: plummer_softening must be >= 0");
   if (params_.leaf_size < 1 || params_.group_size < 1 || params_.min_multipole_count < 1)
     throw std::invalid_argument("TreeGravity: leaf_size, group_size, min_multipole_count >= 1");
 }
 
 void TreeGravity::build(std::span<const Vec3> pos, std::span<const double> mass) {
-  if (mass.size() != pos.size())
-    throw std::invalid_argument("TreeGravity::build: pos and mass sizes differ");
+  if (mass.size() != pos.size()) throw std::invalid_argument("TreeGravity::build: pos and mass sizes differ");
   if (pos.size() >= std::numeric_limits<std::uint32_t>::max())
     throw std::invalid_argument("TreeGravity::build: too many particles");
   n_ = pos.size();
@@ -212,11 +205,9 @@ void TreeGravity::build(std::span<const Vec3> pos, std::span<const double> mass)
   for (std::int64_t i = 0; i < n; ++i) {
     const Vec3& p = pos[static_cast<std::size_t>(i)];
     std::uint64_t c[3];
-    for (int k = 0; k < 3; ++k)
-      c[k] = std::min(static_cast<std::uint64_t>((p[k] - lo[k]) * scale), cmax);
-    kv[static_cast<std::size_t>(i)] = {
-        (spread_bits(c[0]) << 2) | (spread_bits(c[1]) << 1) | spread_bits(c[2]),
-        static_cast<std::uint32_t>(i)};
+    for (int k = 0; k < 3; ++k) c[k] = std::min(static_cast<std::uint64_t>((p[k] - lo[k]) * scale), cmax);
+    kv[static_cast<std::size_t>(i)] = {(spread_bits(c[0]) << 2) | (spread_bits(c[1]) << 1) | spread_bits(c[2]),
+                                       static_cast<std::uint32_t>(i)};
   }
   std::sort(kv.begin(), kv.end());  // ties broken by index: deterministic
 
@@ -239,14 +230,12 @@ void TreeGravity::build(std::span<const Vec3> pos, std::span<const double> mass)
   build_radius_sum_ = radius_sum_;
 }
 
-std::uint32_t TreeGravity::build_node(std::uint32_t begin, std::uint32_t end, int level,
-                                      bool in_group) {
+std::uint32_t TreeGravity::build_node(std::uint32_t begin, std::uint32_t end, int level, bool in_group) {
   const std::uint32_t count = end - begin;
   bool leaf = count <= static_cast<std::uint32_t>(params_.leaf_size);
   if (!leaf) {
     // Skip levels where every particle falls in the same octant (no single-child nodes).
-    while (level < kMortonBits && digit(keys_[begin], level) == digit(keys_[end - 1], level))
-      ++level;
+    while (level < kMortonBits && digit(keys_[begin], level) == digit(keys_[end - 1], level)) ++level;
     if (level >= kMortonBits) leaf = true;  // identical keys: cannot split further
   }
   const auto idx = static_cast<std::uint32_t>(nodes_.size());
@@ -255,8 +244,7 @@ std::uint32_t TreeGravity::build_node(std::uint32_t begin, std::uint32_t end, in
   nodes_[idx].end = end;
   nodes_[idx].leaf = leaf ? 1U : 0U;
 
-  const bool is_group =
-      !in_group && (leaf || count <= static_cast<std::uint32_t>(params_.group_size));
+  const bool is_group = !in_group && (leaf || count <= static_cast<std::uint32_t>(params_.group_size));
   if (is_group) {
     const auto gid = static_cast<std::uint32_t>(groups_.size());
     groups_.push_back(idx);
@@ -295,8 +283,7 @@ void TreeGravity::load_sorted(std::span<const Vec3> pos, std::span<const double>
 
 void TreeGravity::refit(std::span<const Vec3> pos, std::span<const double> mass) {
   if (pos.size() != n_ || mass.size() != n_)
-    throw std::invalid_argument("TreeGravity::refit: size differs from the last build (" +
-                                std::to_string(n_) + ")");
+    throw std::invalid_argument("TreeGravity::refit: size differs from the last build (" + std::to_string(n_) + ")");
   for (const Vec3& p : pos)
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       throw std::invalid_argument("TreeGravity::refit: non-finite position");
@@ -368,8 +355,7 @@ void TreeGravity::compute_moments() {
       qyz += m * 3 * dy * dz;
     };
     if (nd.leaf) {
-      for (std::uint32_t j = nd.begin; j < nd.end; ++j)
-        add_point(sm_[j], sx_[j] - cx, sy_[j] - cy, sz_[j] - cz);
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) add_point(sm_[j], sx_[j] - cx, sy_[j] - cy, sz_[j] - cz);
     } else {
       for (std::uint32_t c = static_cast<std::uint32_t>(ii) + 1; c < nd.next; c = nodes_[c].next) {
         const Node& ch = nodes_[c];
@@ -404,9 +390,8 @@ void TreeGravity::compute_moments() {
   }
 }
 
-void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt,
-                             std::size_t nt, std::span<Vec3> acc, std::span<double> pot,
-                             GravityCounters& cnt, Scratch& s) const {
+void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt, std::size_t nt,
+                             std::span<Vec3> acc, std::span<double> pot, GravityCounters& cnt, Scratch& s) const {
   const Node& g = nodes_[group_node];
   const double H2 = kernel_.H * kernel_.H;
   const auto min_mp = static_cast<std::uint32_t>(params_.min_multipole_count);
@@ -414,8 +399,7 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
   //   G M b_max^3 / r^5 <= alpha a_min  and  b_max < theta_max r   (squared: no square roots);
   // otherwise the geometric criterion b_max < theta r. r = dist(com, group box).
   const bool relative = a_min > 0;
-  const double theta2 = relative ? params_.theta_max * params_.theta_max
-                                 : params_.theta * params_.theta;
+  const double theta2 = relative ? params_.theta_max * params_.theta_max : params_.theta * params_.theta;
   const double tol2 = relative ? sq(params_.alpha * a_min / params_.G) : 0.0;  // (alpha a_min/G)^2
 
   // Walk: build the interaction lists of this group.
@@ -481,14 +465,12 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
   cnt.particle_multipole += nt * s.m.size();
 }
 
-void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> acc,
-                          std::span<double> pot,
+void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> acc, std::span<double> pot,
                           std::span<const double> previous_acceleration) const {
   if (acc.size() < n_ || pot.size() < n_)
     throw std::invalid_argument("TreeGravity::compute: acc/pot smaller than the particle count");
   if (!previous_acceleration.empty() && previous_acceleration.size() < n_)
-    throw std::invalid_argument(
-        "TreeGravity::compute: previous_acceleration smaller than the particle count");
+    throw std::invalid_argument("TreeGravity::compute: previous_acceleration smaller than the particle count");
   counters_ = GravityCounters{};
   for (std::size_t i : targets)
     if (i >= n_) throw std::out_of_range("TreeGravity::compute: target index out of range");
@@ -502,8 +484,7 @@ void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> 
   group_start_[0] = 0;
   for (std::size_t g = 0; g < ng; ++g) group_start_[g + 1] = group_start_[g] + group_fill_[g + 1];
   target_list_.resize(targets.size());
-  std::copy(group_start_.begin(), group_start_.begin() + static_cast<std::ptrdiff_t>(ng),
-            group_fill_.begin());
+  std::copy(group_start_.begin(), group_start_.begin() + static_cast<std::ptrdiff_t>(ng), group_fill_.begin());
   for (std::size_t i : targets) {
     const std::uint32_t r = rank_[i];
     target_list_[group_fill_[group_of_[r]]++] = r;
@@ -548,8 +529,8 @@ void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> 
     for (std::int64_t a = 0; a < na; ++a) {
       const std::uint32_t g = active_groups_[static_cast<std::size_t>(a)];
       const std::size_t nt = group_fill_[g];
-      walk_group(groups_[g], group_amin_[static_cast<std::size_t>(a)],
-                 target_list_.data() + group_start_[g], nt, acc, pot, local, scratch);
+      walk_group(groups_[g], group_amin_[static_cast<std::size_t>(a)], target_list_.data() + group_start_[g], nt, acc,
+                 pot, local, scratch);
       nt_total += nt;
     }
     pp += local.particle_particle;
@@ -569,8 +550,8 @@ void TreeGravity::compute_all(std::span<Vec3> acc, std::span<double> pot,
 }
 
 std::size_t direct_summation(std::span<const Vec3> pos, std::span<const double> mass,
-                             std::span<const std::size_t> targets, const GravityParams& params,
-                             std::span<Vec3> acc, std::span<double> pot) {
+                             std::span<const std::size_t> targets, const GravityParams& params, std::span<Vec3> acc,
+                             std::span<double> pot) {
   const std::size_t n = pos.size();
   if (mass.size() != n) throw std::invalid_argument("direct_summation: pos and mass sizes differ");
   if (acc.size() < n || pot.size() < n)
@@ -599,8 +580,7 @@ std::size_t direct_summation(std::span<const Vec3> pos, std::span<const double> 
 }
 
 double potential_energy(std::span<const double> mass, std::span<const double> pot) {
-  if (mass.size() != pot.size())
-    throw std::invalid_argument("potential_energy: mass and pot sizes differ");
+  if (mass.size() != pot.size()) throw std::invalid_argument("potential_energy: mass and pot sizes differ");
   double w = 0;
   for (std::size_t i = 0; i < mass.size(); ++i) w += mass[i] * pot[i];
   return 0.5 * w;

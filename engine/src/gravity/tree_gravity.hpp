@@ -54,19 +54,19 @@ inline constexpr double kDefaultMaxOpeningAngle = 0.7;
 
 struct GravityParams {
   double G = 1.0;
-  double plummer_softening = 0.001;  // Plummer-equivalent eps; support H_g = 3 eps
-  double theta = 0.4;                // geometric opening angle (used without previous accelerations)
+  double plummer_softening = 0.001;                 // Plummer-equivalent eps; support H_g = 3 eps
+  double theta = 0.4;                               // geometric opening angle (used without previous accelerations)
   double alpha = kDefaultRelativeOpeningTolerance;  // relative criterion tolerance; 0 = off
   double theta_max = kDefaultMaxOpeningAngle;       // geometric bound of the relative criterion
-  int leaf_size = 8;                 // max particles per leaf
-  int group_size = 64;               // max particles per target group (one walk per group)
-  int min_multipole_count = 3;       // nodes with fewer particles are always summed directly
+  int leaf_size = 8;                                // max particles per leaf
+  int group_size = 64;                              // max particles per target group (one walk per group)
+  int min_multipole_count = 3;                      // nodes with fewer particles are always summed directly
 };
 
 /// Interaction counters of the last compute() call.
 struct GravityCounters {
-  std::size_t particle_particle = 0;  // target-particle pairs summed directly
-  std::size_t particle_multipole = 0; // target-node multipole evaluations
+  std::size_t particle_particle = 0;   // target-particle pairs summed directly
+  std::size_t particle_multipole = 0;  // target-node multipole evaluations
   std::size_t targets = 0;
   std::size_t groups_walked = 0;
 };
@@ -103,9 +103,7 @@ class TreeGravity {
                    std::span<const double> previous_acceleration = {}) const;
 
   /// Total interactions (particle-particle + particle-multipole) of the last compute().
-  std::size_t interactions() const {
-    return counters_.particle_particle + counters_.particle_multipole;
-  }
+  std::size_t interactions() const { return counters_.particle_particle + counters_.particle_multipole; }
   const GravityCounters& counters() const { return counters_; }
 
   const GravityParams& params() const { return params_; }
@@ -118,22 +116,21 @@ class TreeGravity {
 
  private:
   struct Node {
-    double cx, cy, cz, m;                  // centre of mass, mass
-    double qxx, qxy, qxz, qyy, qyz, qzz;   // traceless quadrupole sum m (3 d d - d^2 I)
-    double lo[3], hi[3];                   // tight bounding box
-    double bmax2;                          // squared distance com -> farthest box corner
-    double mb3;                            // m * b_max^3 (relative opening criterion)
-    std::uint32_t begin, end;              // particle range in sorted order
-    std::uint32_t next;                    // index of the node after this subtree
-    std::uint32_t leaf;                    // 1 if leaf
+    double cx, cy, cz, m;                 // centre of mass, mass
+    double qxx, qxy, qxz, qyy, qyz, qzz;  // traceless quadrupole sum m (3 d d - d^2 I)
+    double lo[3], hi[3];                  // tight bounding box
+    double bmax2;                         // squared distance com -> farthest box corner
+    double mb3;                           // m * b_max^3 (relative opening criterion)
+    std::uint32_t begin, end;             // particle range in sorted order
+    std::uint32_t next;                   // index of the node after this subtree
+    std::uint32_t leaf;                   // 1 if leaf
   };
 
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int level, bool in_group);
   void load_sorted(std::span<const Vec3> pos, std::span<const double> mass);
   void compute_moments();
-  void walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt, std::size_t nt,
-                  std::span<Vec3> acc, std::span<double> pot, GravityCounters& cnt,
-                  Scratch& scratch) const;
+  void walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt, std::size_t nt, std::span<Vec3> acc,
+                  std::span<double> pot, GravityCounters& cnt, Scratch& scratch) const;
 
   GravityParams params_;
   SofteningKernel kernel_;
@@ -143,8 +140,8 @@ class TreeGravity {
   std::vector<std::uint32_t> rank_;        // caller index -> sorted position
   std::vector<double> sx_, sy_, sz_, sm_;  // sorted positions and masses
   std::vector<Node> nodes_;
-  std::vector<std::uint32_t> groups_;      // node index of each group
-  std::vector<std::uint32_t> group_of_;    // sorted position -> group id
+  std::vector<std::uint32_t> groups_;    // node index of each group
+  std::vector<std::uint32_t> group_of_;  // sorted position -> group id
   std::size_t max_group_count_ = 0;
   double radius_sum_ = 0, build_radius_sum_ = 0;
   mutable GravityCounters counters_;
@@ -156,8 +153,8 @@ class TreeGravity {
 /// Writes acc[i], pot[i] for the listed targets only. OpenMP over targets; each target's sum runs
 /// over the sources in index order. Returns the number of pair interactions.
 std::size_t direct_summation(std::span<const Vec3> pos, std::span<const double> mass,
-                             std::span<const std::size_t> targets, const GravityParams& params,
-                             std::span<Vec3> acc, std::span<double> pot);
+                             std::span<const std::size_t> targets, const GravityParams& params, std::span<Vec3> acc,
+                             std::span<double> pot);
 
 /// Potential energy 0.5 * sum_i m_i pot_i (pot from compute()/direct_summation(), all particles).
 double potential_energy(std::span<const double> mass, std::span<const double> pot);

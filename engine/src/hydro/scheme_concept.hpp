@@ -53,13 +53,17 @@ concept Scheme = requires(typename S::Part& p, const typename S::Part& q, const 
 struct NoSource {};
 template <class S>
 auto gradient_source_type() {
-  if constexpr (requires { typename S::GradientSource; }) return std::type_identity<typename S::GradientSource>{};
-  else return std::type_identity<NoSource>{};
+  if constexpr (requires { typename S::GradientSource; })
+    return std::type_identity<typename S::GradientSource>{};
+  else
+    return std::type_identity<NoSource>{};
 }
 template <class S>
 auto force_source_type() {
-  if constexpr (requires { typename S::ForceSource; }) return std::type_identity<typename S::ForceSource>{};
-  else return std::type_identity<NoSource>{};
+  if constexpr (requires { typename S::ForceSource; })
+    return std::type_identity<typename S::ForceSource>{};
+  else
+    return std::type_identity<NoSource>{};
 }
 template <class S>
 using GradientSourceOf = typename decltype(gradient_source_type<S>())::type;

@@ -81,7 +81,8 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
       const TreeNode& node = tree.nodes()[leaves[l]];
       tree.walk(node.lo, node.hi, scale * node.H_max, WalkKind::symmetric, hits, scale);
       // A leaf reaching half the box has no single image: screen it pair by pair.
-      const bool one_image = std::none_of(hits.begin(), hits.end(), [](const LeafHit& h) { return h.needs_nearest_image; });
+      const bool one_image =
+          std::none_of(hits.begin(), hits.end(), [](const LeafHit& h) { return h.needs_nearest_image; });
       if (one_image) candidates.gather(hits, x, H, scale);
       for (auto i = node.begin; i < node.end; ++i) {
         const double Ri = scale * H[i];
