@@ -28,6 +28,10 @@ if(ARENA_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ARENA_TESTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
+  # Label "slow": suites of whole runs that take minutes (the restart suite was most of ctest's
+  # time, 1460 of the first 1570 s of a loaded run). scripts/test.sh runs them once, in Release,
+  # and the sanitized build runs the rest (ctest -LE slow). Everything else is labelled "fast".
+  set(ARENA_SLOW_TESTS test_restart)
   foreach(test_source ${ARENA_TESTS_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
     add_executable(${test_name} ${test_source})
@@ -35,6 +39,10 @@ if(ARENA_TESTS)
     target_compile_definitions(${test_name} PRIVATE ARENA_BINARY="$<TARGET_FILE:arena>"
       ARENA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(${test_name} arena)
-    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
+    set(test_label fast)
+    if(test_name IN_LIST ARENA_SLOW_TESTS)
+      set(test_label slow)
+    endif()
+    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${test_label})
   endforeach()
 endif()
