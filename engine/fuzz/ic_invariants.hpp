@@ -2,13 +2,13 @@
 // What read_initial_conditions promises about what it returns (io/hdf5_io.hpp): a fuzz target
 // that gets an IC back checks it, so that an input the reader should have rejected is a finding
 // too, not only a crash.
+#include <hdf5.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
-
-#include <hdf5.h>
 
 #include "io/hdf5_io.hpp"
 
