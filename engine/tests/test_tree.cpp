@@ -164,7 +164,7 @@ TEST(NeighbourLists, FarPartnersSurviveTheCompactEncoding) {
     for (const auto j : decoded) far += (j > i ? j - i : i - j) > 32767;
     checked += decoded.size();
   }
-  EXPECT_GT(far, 10u);       // the escape encoding was exercised
+  EXPECT_GT(far, 10u);  // the escape encoding was exercised
   EXPECT_GT(checked, 2000u);
 }
 

@@ -36,7 +36,8 @@ class NeighbourList16 {
     iterator() = default;
     iterator(const std::uint16_t* w, std::uint32_t base, std::uint32_t left) : w_(w), base_(base), left_(left) {}
     std::uint32_t operator*() const {
-      if (*w_ != escape) return base_ + static_cast<std::uint32_t>(static_cast<std::int32_t>(static_cast<std::int16_t>(*w_)));
+      if (*w_ != escape)
+        return base_ + static_cast<std::uint32_t>(static_cast<std::int32_t>(static_cast<std::int16_t>(*w_)));
       return static_cast<std::uint32_t>(w_[1]) | static_cast<std::uint32_t>(w_[2]) << 16;
     }
     iterator& operator++() {
