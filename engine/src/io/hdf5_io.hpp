@@ -1,13 +1,12 @@
 #pragma once
-// HDF5 initial conditions and snapshots in SWIFT's layout (docs/physics.md, docs/formats.md), so that
-// SWIFT's ICs run here and these snapshots open in swiftsimio and SWIFT users' h5py scripts.
+// HDF5 initial conditions in SWIFT's layout (docs/physics.md, docs/formats.md), so that SWIFT's ICs
+// run here. The snapshot writer, which users of the reader mostly need too, is io/snapshot_writer.hpp.
 #include <cstdint>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "core/box.hpp"
-#include "io/output_field.hpp"
+#include "io/snapshot_writer.hpp"
 
 namespace arena {
 
@@ -29,24 +28,5 @@ InitialConditions read_initial_conditions(const std::string& path, bool periodic
 // entry point, which opens in-memory files.
 InitialConditions read_initial_conditions(std::int64_t file_id, const std::string& path, bool periodic,
                                           std::size_t max_particles = max_ic_particles);
-
-struct SnapshotData {
-  double time = 0;
-  Box box;
-  std::string scheme, scheme_description, kernel, git_commit;
-  double eta = 0, kernel_gamma = 0, neighbours = 0, cfl = 0;
-  std::map<std::string, std::string> parameters;  // "Section.key" -> resolved value
-  std::vector<std::uint64_t> ids;
-  struct Field {
-    std::string name, description;
-    UnitExponents units;
-    int components;
-    std::vector<double> values;  // n x components
-  };
-  std::vector<Field> fields;
-};
-
-// Writes to `path`.tmp and renames, so a reader never sees a half-written snapshot.
-void write_snapshot(const std::string& path, const SnapshotData& data);
 
 }  // namespace arena
