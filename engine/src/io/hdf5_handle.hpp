@@ -9,8 +9,10 @@ struct Handle {
   hid_t id;
   herr_t (*close)(hid_t);
   Handle(hid_t id_, herr_t (*close_)(hid_t)) : id(id_), close(close_) {}
+  Handle(Handle&& other) noexcept : id(other.id), close(other.close) { other.id = -1; }
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
+  Handle& operator=(Handle&&) = delete;
   ~Handle() {
     if (id >= 0) close(id);
   }

@@ -4,12 +4,9 @@
 #include <string>
 #include <vector>
 
-namespace arena {
+#include "core/unit_system.hpp"
 
-// Exponents of mass, length and time (current and temperature are always 0 here).
-struct UnitExponents {
-  double mass = 0, length = 0, time = 0;
-};
+namespace arena {
 
 namespace units {
 constexpr UnitExponents none{};

@@ -17,6 +17,8 @@ struct SnapshotData {
   std::string scheme, scheme_description, kernel, git_commit;
   double eta = 0, kernel_gamma = 0, neighbours = 0, cfl = 0;
   std::map<std::string, std::string> parameters;  // "Section.key" -> resolved value
+  UnitSystem units;                                // labels the values (Units group, conversion factors)
+  int compression = 0;                             // gzip level of the datasets (Snapshots.compression)
   std::vector<std::uint64_t> ids;
   struct Field {
     std::string name, description;
@@ -27,7 +29,10 @@ struct SnapshotData {
   std::vector<Field> fields;
 };
 
-// Writes to `path`.tmp and renames, so a reader never sees a half-written snapshot.
+// Writes to `path`.tmp and renames, so a reader never sees a half-written snapshot. Attributes
+// follow SWIFT's writer (src/common_io.c, src/single_io.c): numbers as arrays of length 1 (or one
+// entry per particle type), strings as scalars, the same names and HDF5 types, so that swiftsimio
+// and SWIFT users' scripts index them as they index SWIFT's (docs/formats.md).
 void write_snapshot(const std::string& path, const SnapshotData& data);
 
 }  // namespace arena
