@@ -11,6 +11,7 @@
 
 #include "core/errors.hpp"
 #include "core/version.hpp"
+#include "core/swift_parameters.hpp"
 #include "restart/restart_file.hpp"
 #include "restart/termination.hpp"
 #include "sim/run.hpp"
@@ -57,7 +58,12 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", overwrite,
                 "Replace the outputs of an earlier run in output_dir (default: refuse to mix two runs' files)");
   run->add_option("--set", overrides, "Override a parameter: Section.key=value (repeatable)");
-  run->add_flag("--quiet", quiet, "Only warnings and errors");
+  std::vector<std::string> swift_overrides;
+  bool self_gravity = false;
+  run->add_option("-P,--param", swift_overrides, "SWIFT's form of --set: Section:key:value (repeatable)");
+  run->add_flag("-G,--self-gravity", self_gravity, "As SWIFT's flag: Gravity.enabled=true");
+  run->add_flag("--hydro", "As SWIFT's flag (hydrodynamics always runs here)");
+  run->add_flag("--quiet", quiet, "Only errors");
 
   auto* list = app.add_subcommand("list", "List the schemes and kernels this binary runs");
 
@@ -83,7 +89,7 @@ int main(int argc, char** argv) {
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("arena"));  // logs and errors on stderr
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
-  if (quiet) spdlog::set_level(spdlog::level::warn);
+  if (quiet) spdlog::set_level(spdlog::level::err);
   if (threads > 0) omp_set_num_threads(threads);
   if (*run && parameter_file.empty() && restart_dir.empty()) {
     std::cerr << "run: a parameter file (or --restart DIR) is required\n";
@@ -96,6 +102,8 @@ int main(int argc, char** argv) {
       parameter_file = header.parameter_file;
       overrides.insert(overrides.begin(), header.overrides.begin(), header.overrides.end());
     }
+    for (const auto& assignment : swift_overrides) overrides.push_back(arena::swift::set_from_swift_override(assignment));
+    if (self_gravity) overrides.push_back("Gravity.enabled=true");
     auto file = arena::ParameterFile::load(parameter_file, overrides);
     auto config = arena::read_run_config(file);
     config.overrides = overrides;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/errors.hpp"
+#include "core/swift_parameters.hpp"
 
 namespace arena {
 namespace {
@@ -113,6 +114,7 @@ ParameterFile ParameterFile::load(const std::string& path, const std::vector<std
   if (in.bad()) throw InputError(path + ": cannot read the parameter file");
   ParameterFile file = from_string(text, path);
   file.apply_overrides(overrides);
+  swift::translate(file.root_, path, file.directory());  // SWIFT's spellings (core/swift_parameters.hpp)
   return file;
 }
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "core/errors.hpp"
+#include "core/version.hpp"
 #include "io/hdf5_handle.hpp"
 
 namespace arena {
@@ -233,7 +234,7 @@ void write_metadata(hid_t file, hid_t gcpl, const SnapshotData& data) {
   {
     Handle code{H5Gcreate2(file, "Code", H5P_DEFAULT, gcpl, H5P_DEFAULT), H5Gclose};
     write_string(code.id, "Code", "SPH Arena");
-    write_string(code.id, "Code Version", ARENA_VERSION);
+    write_string(code.id, "Code Version", engine_version());
     write_string(code.id, "Git Revision", data.git_commit);
     write_string(code.id, "Git Branch", "main");
     write_string(code.id, "Git Date", "");

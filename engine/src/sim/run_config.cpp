@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/errors.hpp"
+#include "core/swift_parameters.hpp"
 
 namespace arena {
 
@@ -37,6 +38,8 @@ RunConfig read_run_config(ParameterFile& file) {
   c.output_dir = file.resolve_path(file.get_string("Snapshots.output_dir", "."));
   c.output_list = file.get_double_list("Snapshots.output_list", {});
   c.output_delta_time = file.get_double("Snapshots.delta_time", 0.0);
+  c.snapshot_compression = static_cast<int>(file.get_int("Snapshots.compression", 0));
+  c.units = read_unit_system(file);
   c.statistics_delta_time = file.get_double("Statistics.delta_time", 0.0);
   c.damping_time = file.get_double("Relaxation.damping_time", 0.0);
   c.quench_damping_time = file.get_double("Relaxation.quench_damping_time", 0.0);
@@ -85,6 +88,7 @@ RunConfig read_run_config(ParameterFile& file) {
         "Snapshots.basename",
         "must be a file name without '/' (snapshots go into Snapshots.output_dir), got '" + c.snapshot_basename + "'");
   check(!c.output_dir.empty(), "Snapshots.output_dir", "must not be empty");
+  check(c.snapshot_compression >= 0 && c.snapshot_compression <= 9, "Snapshots.compression", "must be 0 to 9");
   check(c.damping_time >= 0, "Relaxation.damping_time", "must not be negative");
   check(c.quench_damping_time >= 0, "Relaxation.quench_damping_time", "must not be negative");
   check(!c.gravity || c.gravity_softening > 0, "Gravity.softening", "must be positive");

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/parameters.hpp"
+#include "core/unit_system.hpp"
 #include "hydro/h_solver.hpp"
 
 namespace arena {
@@ -35,6 +36,8 @@ struct RunConfig {
   std::string output_dir = ".";
   std::vector<double> output_list;
   double output_delta_time = 0;  // > 0: also a snapshot every interval from time_begin
+  int snapshot_compression = 0;  // gzip level 0-9 of the snapshot datasets
+  UnitSystem units;              // InternalUnitSystem: labels the snapshots' values in cgs
 
   double statistics_delta_time = 0;  // 0: first and last step only
 
