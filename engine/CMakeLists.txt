@@ -18,7 +18,8 @@ add_custom_target(arena_version
 add_library(arena_core STATIC ${ARENA_SOURCES} ${ARENA_VERSION_CPP})
 add_dependencies(arena_core arena_version)
 target_include_directories(arena_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
-target_link_libraries(arena_core PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp spdlog::spdlog OpenMP::OpenMP_CXX)
+target_link_libraries(arena_core PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp spdlog::spdlog OpenMP::OpenMP_CXX
+  nlohmann_json::nlohmann_json)
 
 add_executable(arena src/main.cpp)
 target_link_libraries(arena PRIVATE arena_core CLI11::CLI11)

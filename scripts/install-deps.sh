@@ -2,6 +2,7 @@
 # Installs what is missing, from Debian 12's packages only (needs root or sudo).
 set -euo pipefail
 packages=(build-essential cmake git pkg-config libhdf5-dev libyaml-cpp-dev libspdlog-dev libcli11-dev
+          nlohmann-json3-dev
           libgtest-dev googletest python3-h5py python3-numpy python3-scipy python3-matplotlib python3-pytest
           python3-yaml python3-jsonschema python3-jinja2 python3-pyflakes snakemake chromium
           slurm-wlm munge)

@@ -5,33 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
-#include <sstream>
+#include <nlohmann/json.hpp>
 
 namespace arena {
-namespace {
-
-std::string quoted(const std::string& text) {
-  std::string out = "\"";
-  for (char ch : text) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (ch == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += ch;
-  }
-  return out + "\"";
-}
-
-std::string number(double value) {
-  if (!std::isfinite(value)) return "null";
-  std::ostringstream out;
-  out << std::setprecision(10) << value;
-  return out.str();
-}
-
-}  // namespace
 
 double peak_memory_mb() {
   rusage usage{};
@@ -40,43 +16,38 @@ double peak_memory_mb() {
 }
 
 void write_run_summary(const std::string& path, const RunSummary& s) {
-  std::ostringstream out;
-  out << "{\n";
-  out << "  \"status\": " << quoted(s.status) << ",\n";
-  out << "  \"reason\": " << quoted(s.reason) << ",\n";
-  out << "  \"scheme\": " << quoted(s.scheme) << ",\n";
-  out << "  \"kernel\": " << quoted(s.kernel) << ",\n";
-  out << "  \"num_particles\": " << s.num_particles << ",\n";
-  out << "  \"threads\": " << s.threads << ",\n";
-  out << "  \"git_commit\": " << quoted(s.git_commit) << ",\n";
-  out << "  \"parameter_file\": " << quoted(s.parameter_file) << ",\n";
-  out << "  \"wall_seconds\": " << number(s.wall_seconds) << ",\n";
-  out << "  \"phases\": {";
-  bool first = true;
-  for (const auto& [name, seconds] : s.phases) {
-    out << (first ? "" : ", ") << quoted(name) << ": " << number(seconds);
-    first = false;
-  }
-  out << "},\n";
-  out << "  \"steps\": " << s.steps << ",\n";
-  out << "  \"particle_updates\": " << s.particle_updates << ",\n";
-  out << "  \"pair_interactions\": " << s.pair_interactions << ",\n";
-  out << "  \"density_pairs\": " << s.density_pairs << ",\n";
-  out << "  \"force_pairs\": " << s.force_pairs << ",\n";
-  out << "  \"tree_rebuilds\": " << s.tree_rebuilds << ",\n";
-  out << "  \"list_builds\": " << s.list_builds << ",\n";
-  out << "  \"h_iterations\": " << s.h_iterations << ",\n";
-  out << "  \"vacuum_particles\": " << s.vacuum_particles << ",\n";
-  out << "  \"peak_memory_mb\": " << number(s.peak_memory_mb) << ",\n";
-  out << "  \"time_end\": " << number(s.time_end) << ",\n";
-  out << "  \"time_reached\": " << number(s.time_reached) << ",\n";
-  out << "  \"snapshots\": [";
-  for (std::size_t i = 0; i < s.snapshots.size(); ++i) out << (i ? ", " : "") << quoted(s.snapshots[i]);
-  out << "]\n}\n";
+  // ordered_json keeps the keys in the documented order (docs/formats.md); a non-finite number
+  // is written as null.
+  nlohmann::ordered_json json;
+  json["status"] = s.status;
+  json["reason"] = s.reason;
+  json["scheme"] = s.scheme;
+  json["kernel"] = s.kernel;
+  json["num_particles"] = s.num_particles;
+  json["threads"] = s.threads;
+  json["git_commit"] = s.git_commit;
+  json["parameter_file"] = s.parameter_file;
+  json["wall_seconds"] = s.wall_seconds;
+  json["phases"] = nlohmann::ordered_json::object();
+  for (const auto& [name, seconds] : s.phases) json["phases"][name] = seconds;
+  json["steps"] = s.steps;
+  json["particle_updates"] = s.particle_updates;
+  json["pair_interactions"] = s.pair_interactions;
+  json["density_pairs"] = s.density_pairs;
+  json["force_pairs"] = s.force_pairs;
+  json["tree_rebuilds"] = s.tree_rebuilds;
+  json["list_builds"] = s.list_builds;
+  json["h_iterations"] = s.h_iterations;
+  json["vacuum_particles"] = s.vacuum_particles;
+  json["peak_memory_mb"] = s.peak_memory_mb;
+  json["time_end"] = s.time_end;
+  json["time_reached"] = s.time_reached;
+  json["snapshots"] = s.snapshots;
   const std::string temporary = path + ".tmp";
   {
     std::ofstream file(temporary);
-    file << out.str();
+    // Invalid UTF-8 (e.g. in a reason quoting a file name) is replaced, not thrown on.
+    file << json.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   }
   std::filesystem::rename(temporary, path);
 }
