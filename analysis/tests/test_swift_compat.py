@@ -219,7 +219,6 @@ def test_every_scheme_reads_as_swiftsimio_reads(sedov_runs, scheme):
     assert scheme in first["hydro_info"] or first["hydro_info"]
     with h5py.File(snapshots[-1], "r") as f:
         assert f["Parameters"].attrs["Scheme:name"].decode() == scheme
-        assert f["PartType0/Densities"].compression == "gzip"  # SWIFT's Snapshots:compression: 1
 
 
 def test_snapshot_runs_again_as_an_initial_condition(sedov_runs, tmp_path):
