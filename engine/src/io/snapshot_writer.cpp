@@ -114,7 +114,10 @@ void write_unit_attributes(hid_t dataset, const UnitExponents& units, const Unit
   write_string(dataset, "Lossy compression filter", "None");
   write_bool(dataset, "Value stored as physical", true);
   write_bool(dataset, "Property can be converted to comoving", false);
-  const double factor = system.cgs_factor(units);
+  // From the exponents as stored (floats, as SWIFT's), so that the factor is the one a reader
+  // assembles from the U_* exponent attributes.
+  const auto stored = [](double e) { return static_cast<double>(static_cast<float>(e)); };
+  const double factor = system.cgs_factor({stored(units.mass), stored(units.length), stored(units.time)});
   write_double(dataset, "Conversion factor to CGS (not including cosmological corrections)", factor);
   write_double(dataset, "Conversion factor to physical CGS (including cosmological corrections)", factor);
   write_string(dataset, "Description", description);
