@@ -143,7 +143,7 @@ def load_snapshot(path: str | os.PathLike[str]) -> Snapshot:
         box = np.repeat(box, 3)
     return Snapshot(
         path=str(path),
-        time=float(header.get("Time", 0.0)),
+        time=float(np.ravel(header.get("Time", 0.0))[0]),  # SWIFT stores it as a length-1 array
         box_size=box,
         coordinates=coords,
         velocities=np.zeros_like(coords) if velocities is None else velocities.astype(float),
