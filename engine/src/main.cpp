@@ -59,10 +59,10 @@ int main(int argc, char** argv) {
                 "Replace the outputs of an earlier run in output_dir (default: refuse to mix two runs' files)");
   run->add_option("--set", overrides, "Override a parameter: Section.key=value (repeatable)");
   std::vector<std::string> swift_overrides;
-  bool self_gravity = false;
+  bool self_gravity = false, hydro = false;
   run->add_option("-P,--param", swift_overrides, "SWIFT's form of --set: Section:key:value (repeatable)");
   run->add_flag("-G,--self-gravity", self_gravity, "As SWIFT's flag: Gravity.enabled=true");
-  run->add_flag("--hydro", "As SWIFT's flag (hydrodynamics always runs here)");
+  run->add_flag("--hydro", hydro, "As SWIFT's flag (hydrodynamics always runs here)");
   run->add_flag("--quiet", quiet, "Only errors");
 
   auto* list = app.add_subcommand("list", "List the schemes and kernels this binary runs");
@@ -119,8 +119,8 @@ int main(int argc, char** argv) {
   } catch (const arena::NumericalError& e) {
     spdlog::error("{}", e.what());
     return arena::exit_numerical_error;
-  } catch (const arena::Interrupted& e) {
-    spdlog::warn("{}", e.what());
+  } catch (const arena::Interrupted& e) {  // an error level: --quiet keeps how to continue
+    spdlog::error("{}", e.what());
     return arena::exit_interrupted;
   } catch (const std::exception& e) {  // file system and library errors: one line, not an abort
     spdlog::error("{}", e.what());
