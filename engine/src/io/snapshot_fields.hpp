@@ -32,6 +32,8 @@ SnapshotData snapshot_data(const std::vector<typename S::Part>& parts, double t,
   data.neighbours = kernels::neighbour_number<K>(config.h_solver.eta);
   data.cfl = config.cfl;
   data.parameters = parameters;
+  data.units = config.units;
+  data.compression = config.snapshot_compression;
   const std::size_t n = parts.size();
   data.ids.resize(n);
   for (std::size_t i = 0; i < n; ++i) data.ids[i] = parts[i].id;
