@@ -10,8 +10,8 @@
 #include <thread>
 
 #include "core/errors.hpp"
-#include "core/version.hpp"
 #include "core/swift_parameters.hpp"
+#include "core/version.hpp"
 #include "restart/restart_file.hpp"
 #include "restart/termination.hpp"
 #include "sim/run.hpp"
@@ -102,7 +102,8 @@ int main(int argc, char** argv) {
       parameter_file = header.parameter_file;
       overrides.insert(overrides.begin(), header.overrides.begin(), header.overrides.end());
     }
-    for (const auto& assignment : swift_overrides) overrides.push_back(arena::swift::set_from_swift_override(assignment));
+    for (const auto& assignment : swift_overrides)
+      overrides.push_back(arena::swift::set_from_swift_override(assignment));
     if (self_gravity) overrides.push_back("Gravity.enabled=true");
     auto file = arena::ParameterFile::load(parameter_file, overrides);
     auto config = arena::read_run_config(file);

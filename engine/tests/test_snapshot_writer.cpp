@@ -90,8 +90,7 @@ herr_t check_attribute(hid_t loc, const char* name, const H5A_info_t*, void*) {
 herr_t check_object(hid_t, const char* name, const H5O_info_t* info, void* file) {
   const hid_t object = H5Oopen(*static_cast<hid_t*>(file), name, H5P_DEFAULT);
   EXPECT_GE(object, 0) << name;
-  if (info->num_attrs > 0)
-    H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr, check_attribute, nullptr);
+  if (info->num_attrs > 0) H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_NATIVE, nullptr, check_attribute, nullptr);
   H5Oclose(object);
   return 0;
 }
@@ -130,13 +129,13 @@ TEST(SnapshotWriter, ConversionFactorsAndExpressionsFollowTheUnitSystem) {
     double factor;
   };
   const double m = 1.98841e43, l = 3.08567758e24, t = 3.08567758e19;
-  for (const Expected& e : {Expected{"Densities", "U_M U_L^-3  [ g cm^-3 ]", m / (l * l * l)},
-                            Expected{"Velocities", "U_L U_t^-1  [ cm s^-1 ]", l / t},
-                            Expected{"InternalEnergies", "U_L^2 U_t^-2  [ cm^2 s^-2 ]", l * l / (t * t)},
-                            Expected{"Entropies", "U_M^-0.6667 U_L^4 U_t^-2  [ g^-0.6667 cm^4 s^-2 ]",
-                                     std::pow(m, static_cast<double>(static_cast<float>(-2.0 / 3.0))) *
-                                         std::pow(l, 4) / (t * t)},
-                            Expected{"ParticleIDs", "[ - ] ", 1.0}, Expected{"TimeBins", "[ - ] ", 1.0}}) {
+  for (const Expected& e :
+       {Expected{"Densities", "U_M U_L^-3  [ g cm^-3 ]", m / (l * l * l)},
+        Expected{"Velocities", "U_L U_t^-1  [ cm s^-1 ]", l / t},
+        Expected{"InternalEnergies", "U_L^2 U_t^-2  [ cm^2 s^-2 ]", l * l / (t * t)},
+        Expected{"Entropies", "U_M^-0.6667 U_L^4 U_t^-2  [ g^-0.6667 cm^4 s^-2 ]",
+                 std::pow(m, static_cast<double>(static_cast<float>(-2.0 / 3.0))) * std::pow(l, 4) / (t * t)},
+        Expected{"ParticleIDs", "[ - ] ", 1.0}, Expected{"TimeBins", "[ - ] ", 1.0}}) {
     const hid_t dataset = H5Dopen2(file, (std::string("PartType0/") + e.name).c_str(), H5P_DEFAULT);
     ASSERT_GE(dataset, 0) << e.name;
     EXPECT_EQ(read_string(dataset, "Expression for physical CGS units"), e.expression) << e.name;

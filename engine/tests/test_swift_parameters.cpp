@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -191,8 +190,9 @@ TEST(SwiftParameters, UnknownKeysStayErrors) {
 }
 
 TEST(SwiftParameters, SettingsWithoutAnEquivalentAreRefusedNotIgnored) {
-  for (const std::string& bad : {"SPH: {minimal_temperature: 100}", "InitialConditions: {file_name: ic.hdf5, "
-                                                                     "replicate: 2}",
+  for (const std::string& bad : {"SPH: {minimal_temperature: 100}",
+                                 "InitialConditions: {file_name: ic.hdf5, "
+                                 "replicate: 2}",
                                  "InitialConditions: {file_name: ic.hdf5, shift: [0.5, 0, 0]}"}) {
     const auto path = write_file("d.yml", "TimeIntegration: {time_end: 1}\n" + bad + "\n");
     try {

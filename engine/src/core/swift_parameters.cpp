@@ -24,10 +24,22 @@ constexpr double newton_G_cgs = 6.67430e-8;
 // SWIFT sections for physics this engine does not have, or that SWIFT itself only uses with a
 // command-line switch this engine has no counterpart of (--cosmology, --cooling, --stars, ...).
 bool ignored_section(std::string_view name) {
-  static const std::set<std::string_view> exact = {
-      "MetaData",     "Cosmology", "Stars",   "ForceChecks", "FOF",     "Scheduler", "CSDS",
-      "Logger",       "DomainDecomposition", "StructureFinding", "LineOfSight", "EoS",
-      "BoundaryParticles", "Neutrino", "XrayEmissivity", "PowerSpectrum"};
+  static const std::set<std::string_view> exact = {"MetaData",
+                                                   "Cosmology",
+                                                   "Stars",
+                                                   "ForceChecks",
+                                                   "FOF",
+                                                   "Scheduler",
+                                                   "CSDS",
+                                                   "Logger",
+                                                   "DomainDecomposition",
+                                                   "StructureFinding",
+                                                   "LineOfSight",
+                                                   "EoS",
+                                                   "BoundaryParticles",
+                                                   "Neutrino",
+                                                   "XrayEmissivity",
+                                                   "PowerSpectrum"};
   if (exact.contains(name)) return true;
   for (std::string_view prefix : {"Lightcone", "EAGLE", "COLIBRE", "GEAR", "QLA", "AGORA", "SPINJET", "PS2020"})
     if (name.starts_with(prefix)) return true;
@@ -40,34 +52,79 @@ bool ignored_section(std::string_view name) {
 // SWIFT keys of shared sections that set nothing here: MPI, Lustre and VELOCIraptor plumbing, the
 // particle-mesh and dark-matter parts of gravity, cosmological corrections, file naming.
 const std::set<std::string>& ignored_keys() {
-  static const std::set<std::string> keys = {
-      "Snapshots:scale_factor_first", "Snapshots:invoke_stf", "Snapshots:invoke_fof", "Snapshots:invoke_ps",
-      "Snapshots:distributed", "Snapshots:lustre_OST_checks", "Snapshots:lustre_OST_free",
-      "Snapshots:lustre_OST_test", "Snapshots:use_delta_from_edge", "Snapshots:delta_from_edge",
-      "Snapshots:UnitMass_in_cgs", "Snapshots:UnitLength_in_cgs", "Snapshots:UnitVelocity_in_cgs",
-      "Snapshots:UnitCurrent_in_cgs", "Snapshots:UnitTemp_in_cgs", "Snapshots:select_output_on",
-      "Snapshots:select_output", "Snapshots:run_on_dump", "Snapshots:dump_command", "Snapshots:int_time_label_on",
-      "Snapshots:recording_triggers_part", "Snapshots:recording_triggers_spart",
-      "Snapshots:recording_triggers_bpart", "Snapshots:recording_triggers_sink",
-      "Statistics:scale_factor_first", "Statistics:time_first", "Statistics:energy_file_name",
-      "Statistics:timestep_file_name", "Statistics:rt_subcycles_file_name", "Statistics:output_list_on",
-      "Statistics:output_list",
-      "Restarts:save", "Restarts:onexit", "Restarts:basename", "Restarts:stop_steps", "Restarts:max_run_time",
-      "Restarts:resubmit_on_exit", "Restarts:resubmit_command", "Restarts:lustre_OST_checks",
-      "Restarts:lustre_OST_free", "Restarts:lustre_OST_test",
-      "SPH:H_mass_fraction", "SPH:H_ionization_temperature", "SPH:particle_splitting_mass_threshold",
-      "SPH:particle_splitting_log_extra_splits", "SPH:generate_random_ids",
-      "InitialConditions:cleanup_h_factors", "InitialConditions:cleanup_velocity_factors",
-      "InitialConditions:stars_smoothing_length", "InitialConditions:black_holes_smoothing_length",
-      "InitialConditions:remap_ids", "InitialConditions:metadata_group_name",
-      "TimeIntegration:max_dt_RMS_factor", "TimeIntegration:dt_RMS_use_gas_only",
-      "TimeIntegration:max_nr_rt_subcycles",
-      "Gravity:mesh_side_length", "Gravity:distributed_mesh", "Gravity:mesh_uses_local_patches",
-      "Gravity:use_tree_below_softening", "Gravity:allow_truncation_in_MAC", "Gravity:comoving_DM_softening",
-      "Gravity:max_physical_DM_softening", "Gravity:comoving_baryon_softening", "Gravity:comoving_nu_softening",
-      "Gravity:max_physical_nu_softening", "Gravity:softening_ratio_background", "Gravity:max_adaptive_softening",
-      "Gravity:min_adaptive_softening", "Gravity:rebuild_frequency", "Gravity:rebuild_active_fraction",
-      "Gravity:a_smooth", "Gravity:r_cut_max", "Gravity:r_cut_min"};
+  static const std::set<std::string> keys = {"Snapshots:scale_factor_first",
+                                             "Snapshots:invoke_stf",
+                                             "Snapshots:invoke_fof",
+                                             "Snapshots:invoke_ps",
+                                             "Snapshots:distributed",
+                                             "Snapshots:lustre_OST_checks",
+                                             "Snapshots:lustre_OST_free",
+                                             "Snapshots:lustre_OST_test",
+                                             "Snapshots:use_delta_from_edge",
+                                             "Snapshots:delta_from_edge",
+                                             "Snapshots:UnitMass_in_cgs",
+                                             "Snapshots:UnitLength_in_cgs",
+                                             "Snapshots:UnitVelocity_in_cgs",
+                                             "Snapshots:UnitCurrent_in_cgs",
+                                             "Snapshots:UnitTemp_in_cgs",
+                                             "Snapshots:select_output_on",
+                                             "Snapshots:select_output",
+                                             "Snapshots:run_on_dump",
+                                             "Snapshots:dump_command",
+                                             "Snapshots:int_time_label_on",
+                                             "Snapshots:recording_triggers_part",
+                                             "Snapshots:recording_triggers_spart",
+                                             "Snapshots:recording_triggers_bpart",
+                                             "Snapshots:recording_triggers_sink",
+                                             "Statistics:scale_factor_first",
+                                             "Statistics:time_first",
+                                             "Statistics:energy_file_name",
+                                             "Statistics:timestep_file_name",
+                                             "Statistics:rt_subcycles_file_name",
+                                             "Statistics:output_list_on",
+                                             "Statistics:output_list",
+                                             "Restarts:save",
+                                             "Restarts:onexit",
+                                             "Restarts:basename",
+                                             "Restarts:stop_steps",
+                                             "Restarts:max_run_time",
+                                             "Restarts:resubmit_on_exit",
+                                             "Restarts:resubmit_command",
+                                             "Restarts:lustre_OST_checks",
+                                             "Restarts:lustre_OST_free",
+                                             "Restarts:lustre_OST_test",
+                                             "SPH:H_mass_fraction",
+                                             "SPH:H_ionization_temperature",
+                                             "SPH:particle_splitting_mass_threshold",
+                                             "SPH:particle_splitting_log_extra_splits",
+                                             "SPH:generate_random_ids",
+                                             "InitialConditions:cleanup_h_factors",
+                                             "InitialConditions:cleanup_velocity_factors",
+                                             "InitialConditions:stars_smoothing_length",
+                                             "InitialConditions:black_holes_smoothing_length",
+                                             "InitialConditions:remap_ids",
+                                             "InitialConditions:metadata_group_name",
+                                             "TimeIntegration:max_dt_RMS_factor",
+                                             "TimeIntegration:dt_RMS_use_gas_only",
+                                             "TimeIntegration:max_nr_rt_subcycles",
+                                             "Gravity:mesh_side_length",
+                                             "Gravity:distributed_mesh",
+                                             "Gravity:mesh_uses_local_patches",
+                                             "Gravity:use_tree_below_softening",
+                                             "Gravity:allow_truncation_in_MAC",
+                                             "Gravity:comoving_DM_softening",
+                                             "Gravity:max_physical_DM_softening",
+                                             "Gravity:comoving_baryon_softening",
+                                             "Gravity:comoving_nu_softening",
+                                             "Gravity:max_physical_nu_softening",
+                                             "Gravity:softening_ratio_background",
+                                             "Gravity:max_adaptive_softening",
+                                             "Gravity:min_adaptive_softening",
+                                             "Gravity:rebuild_frequency",
+                                             "Gravity:rebuild_active_fraction",
+                                             "Gravity:a_smooth",
+                                             "Gravity:r_cut_max",
+                                             "Gravity:r_cut_min"};
   return keys;
 }
 
@@ -274,8 +331,10 @@ class Translator {
     std::string lower = line;
     std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
     if (!lower.starts_with("# time"))
-      throw InputError(path.string() + ": the output list must start with '# Time' (redshifts and scale factors "
-                       "need cosmology), not '" + line + "'");
+      throw InputError(path.string() +
+                       ": the output list must start with '# Time' (redshifts and scale factors "
+                       "need cosmology), not '" +
+                       line + "'");
     std::vector<double> times;
     for (int number = 2; std::getline(in, line); ++number) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;

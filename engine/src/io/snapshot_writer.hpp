@@ -17,8 +17,8 @@ struct SnapshotData {
   std::string scheme, scheme_description, kernel, git_commit;
   double eta = 0, kernel_gamma = 0, neighbours = 0, cfl = 0;
   std::map<std::string, std::string> parameters;  // "Section.key" -> resolved value
-  UnitSystem units;                                // labels the values (Units group, conversion factors)
-  int compression = 0;                             // gzip level of the datasets (Snapshots.compression)
+  UnitSystem units;                               // labels the values (Units group, conversion factors)
+  int compression = 0;                            // gzip level of the datasets (Snapshots.compression)
   std::vector<std::uint64_t> ids;
   struct Field {
     std::string name, description;
