@@ -13,13 +13,12 @@ struct Case {
   using Scheme = S;
   using Kernel = K;
 };
-using Cases = ::testing::Types<
-    Case<DensityEnergy, kernels::CubicSpline>, Case<DensityEnergy, kernels::QuinticSpline>,
-    Case<DensityEnergy, kernels::WendlandC2>, Case<DensityEntropy, kernels::CubicSpline>,
-    Case<DensityEntropy, kernels::QuinticSpline>, Case<DensityEntropy, kernels::WendlandC2>,
-    Case<PressureEnergy, kernels::CubicSpline>, Case<PressureEnergy, kernels::QuinticSpline>,
-    Case<PressureEnergy, kernels::WendlandC2>, Case<AnarchyPu, kernels::CubicSpline>,
-    Case<AnarchyPu, kernels::QuinticSpline>, Case<AnarchyPu, kernels::WendlandC2>>;
+using Cases = ::testing::Types<Case<DensityEnergy, kernels::CubicSpline>, Case<DensityEnergy, kernels::QuinticSpline>,
+                               Case<DensityEnergy, kernels::WendlandC2>, Case<DensityEntropy, kernels::CubicSpline>,
+                               Case<DensityEntropy, kernels::QuinticSpline>, Case<DensityEntropy, kernels::WendlandC2>,
+                               Case<PressureEnergy, kernels::CubicSpline>, Case<PressureEnergy, kernels::QuinticSpline>,
+                               Case<PressureEnergy, kernels::WendlandC2>, Case<AnarchyPu, kernels::CubicSpline>,
+                               Case<AnarchyPu, kernels::QuinticSpline>, Case<AnarchyPu, kernels::WendlandC2>>;
 TYPED_TEST_SUITE(SphDerivatives, Cases);
 
 TYPED_TEST(SphDerivatives, AccelerationIsMinusPressureGradientOverDensity) {
