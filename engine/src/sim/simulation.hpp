@@ -118,6 +118,7 @@ class Simulation {
     statistics_.close();
     end_summary("ok", "", start);
     write_run_summary(config_.output_dir + "/run_summary.json", summary_);
+    log_closing_summary();
     if (config_.restarts && !config_.restart_keep) remove_restart_files();
   }
 
@@ -290,6 +291,7 @@ class Simulation {
     const std::string file = schedule_.next_name();
     write_snapshot_file(config_.output_dir + "/" + file, t);
     summary_.snapshots.push_back(file);
+    spdlog::info("snapshot {} written at t = {:.6g} (step {})", file, t, summary_.steps);
   }
 
   void write_snapshot_file(const std::string& path, double t) {
@@ -334,7 +336,8 @@ class Simulation {
 
   void log_progress() {
     const auto now = clock::now();
-    if (!finished() && now - last_log_ < std::chrono::seconds(1)) return;
+    // Every few seconds: a long run's log shows it is alive without a line per step.
+    if (!finished() && now - last_log_ < std::chrono::seconds(5)) return;
     last_log_ = now;
     const double fraction = static_cast<double>(stepper_.now()) / static_cast<double>(max_ticks);
     const double wall = std::chrono::duration<double>(now - run_start_).count();
@@ -350,6 +353,16 @@ class Simulation {
     summary_.pair_interactions = summary_.density_pairs + summary_.force_pairs;
     summary_.peak_memory_mb = peak_memory_mb();
     summary_.time_reached = time();
+  }
+
+  // The line a user reads last: what the run did, how fast, what it wrote.
+  void log_closing_summary() const {
+    const double wall = summary_.wall_seconds;
+    spdlog::info(
+        "done: {} steps, wall {:.2f} s, {:.3g} particle updates/s, peak memory {:.0f} MB, {} snapshots + "
+        "run_summary.json, statistics.txt in {}",
+        summary_.steps, wall, wall > 0 ? summary_.particle_updates / wall : 0.0, summary_.peak_memory_mb,
+        summary_.snapshots.size(), config_.output_dir);
   }
 
   double& phase(const char* name) { return summary_.phases[name]; }
