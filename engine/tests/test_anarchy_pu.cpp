@@ -167,21 +167,80 @@ TEST(AnarchyPu, ForcePairDiffusionAndSymmetry) {
   const double energy_rate = a.m * (a.du_dt + dot(a.v, a.a_hydro)) + b.m * (b.du_dt + dot(b.v, b.a_hydro));
   EXPECT_NEAR(energy_rate, 0.0, 1e-12 * std::abs(a.m * a.du_dt));
 
-  // Diffusion alone (no pressure, no viscosity): hot a cools, cold b heats, by equal energy.
+  // Diffusion alone (no pressure, no viscosity): hot a cools, cold b heats, by equal energy
+  // (the rate form, SPH.diffusion_conservative_exchange: false, puts it into du/dt).
+  const auto rate_form = params_from("SPH: {diffusion_conservative_exchange: false}\n");
   Part c = a, d = b;
   c.alpha = d.alpha = 0;
   c.P = d.P = 0;
   AnarchyPu::force_reset(c);
   AnarchyPu::force_reset(d);
-  AnarchyPu::force_pair(c, d, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
-  AnarchyPu::force_pair(d, c, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  AnarchyPu::force_pair(c, d, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, rate_form);
+  AnarchyPu::force_pair(d, c, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, rate_form);
   EXPECT_LT(c.du_dt, 0.0);
   EXPECT_GT(d.du_dt, 0.0);
-  EXPECT_NEAR(c.m * c.du_dt + d.m * d.du_dt, 0.0, 1e-14);
+  EXPECT_NEAR(c.m * c.du_dt + d.m * d.du_dt, 0.0, 1e-14 * std::abs(c.m * c.du_dt));
   const double mu = std::min(dot(c.v - d.v, dx), 0.0) / r;
   const double expected =
       d.m * 0.4 * std::max(c.c + d.c + mu, 0.0) * (c.u - d.u) * (Wa.dw_dr + Wb.dw_dr) / (c.rho + d.rho);
   EXPECT_NEAR(c.du_dt, expected, 1e-12 * std::abs(expected));
+}
+
+// The conservative exchange (the default): each pair's diffusion is integrated over the common
+// part of the two steps and applied once, antisymmetrically, at kick2, so that m_i du_i = -m_j du_j
+// whatever the steps. Here a (step dt) is active twice while b (step 2 dt) is inactive once and
+// then active with a; the rate form would give b its own rate times 2 dt instead.
+TEST(AnarchyPu, DiffusionExchangeIsPairwiseConservativeAcrossTimeBins) {
+  const auto params = params_from();
+  ASSERT_TRUE(params.diffusion_exchange);
+  Part a, b;
+  a.m = 1.0, b.m = 0.7;
+  a.h = b.h = 0.2;
+  a.rho = 1.2, b.rho = 0.9;
+  a.u = a.u_full = 3.0, b.u = b.u_full = 1.0;
+  pu::update_sound_speed(a);
+  a.c = 2.0, b.c = 1.0;
+  a.alpha = b.alpha = 0;
+  a.alpha_D = 0.3, b.alpha_D = 0.5;
+  a.v_sig_grad = b.v_sig_grad = 3.0;
+  const Vec3 dx{0.1, 0.05, -0.02};
+  const double r = norm(dx);
+  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
+  const ForcePair ab{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w};
+  const ForcePair ba{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w};
+  const auto set_switches = [&](Part& p, double alpha_D, double dt) {
+    p.diffusion_exchange_mode = true;
+    p.diffusion_dt = dt;  // what prepare_force sets (it would also update the switches)
+    p.alpha_D = alpha_D;
+  };
+  const double E0 = a.m * a.u_full + b.m * b.u_full;
+  const double dt = 1e-3;  // small enough that no kick reaches the "lose at most half" floor
+  // t = dt: a closes a step of dt; b is mid-step (inactive).
+  set_switches(a, 0.3, dt);
+  AnarchyPu::force_reset(a);
+  AnarchyPu::force_pair(a, b, ab, params);
+  const double rate_1 = a.du_dt_diffusion;
+  ASSERT_LT(rate_1, 0.0) << "hot a cools";
+  EXPECT_DOUBLE_EQ(b.diffusion_exchange, -rate_1 * dt * a.m / b.m) << "b's share, waiting for its kick2";
+  AnarchyPu::kick(a, 0.5 * dt);  // kick2: applies the exchange once
+  AnarchyPu::kick(a, 0.5 * dt);  // kick1 of the next step: nothing more
+  EXPECT_DOUBLE_EQ(a.u_full, 3.0 + rate_1 * dt);
+  EXPECT_EQ(a.diffusion_exchange, 0.0);
+  a.u = a.u_full;
+  // t = 2 dt: both close their steps (a: dt, b: 2 dt); each side integrates over dt.
+  set_switches(a, 0.3, dt);
+  set_switches(b, 0.5, 2 * dt);
+  AnarchyPu::force_reset(a);
+  AnarchyPu::force_reset(b);
+  AnarchyPu::force_pair(a, b, ab, params);
+  AnarchyPu::force_pair(b, a, ba, params);
+  EXPECT_NEAR(a.m * a.du_dt_diffusion + b.m * b.du_dt_diffusion, 0.0, 1e-13 * std::abs(a.m * a.du_dt_diffusion));
+  AnarchyPu::kick(a, 0.5 * dt);
+  AnarchyPu::kick(b, dt);
+  const double E1 = a.m * a.u_full + b.m * b.u_full;
+  EXPECT_NEAR(E1, E0, 1e-14 * E0) << "the thermal energy is conserved pairwise";
+  EXPECT_GT(b.u_full, 1.0);
+  EXPECT_NEAR(b.u_full - 1.0, -(a.m / b.m) * dt * (rate_1 + a.du_dt_diffusion), 1e-13 * b.u_full);
 }
 
 // ---------------------------------------------------------------------------------------------

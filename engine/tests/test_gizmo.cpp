@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 
+#include "gravity/gravity_stage.hpp"
 #include "hydro/gizmo/gizmo_mfm.hpp"
 #include "hydro/gizmo/gizmo_mfv.hpp"
 #include "hydro/gizmo/slope_limiters.hpp"
@@ -294,7 +295,9 @@ Cloud flux_ready_cloud(unsigned seed, const Params& params) {
   density_loop(cloud);
   gradient_loop(cloud, rough_field);
   for (auto& p : cloud.parts) {
-    p.v = p.w + Vec3{0.05, -0.02, 0.01};
+    // Particle and fluid velocities differ by a non-uniform field, so that a term using the
+    // wrong one of the two shows in the batch-against-pairs comparison.
+    p.v = p.w + Vec3{0.05, -0.02, 0.01} + 0.1 * (p.x - Vec3{0.5, 0.5, 0.5});
     p.m = p.rho * p.volume;
     update_sound_speed(p);
     GizmoMfv::prepare_force(p, params, 0.0);
@@ -302,6 +305,74 @@ Cloud flux_ready_cloud(unsigned seed, const Params& params) {
   return cloud;
 }
 }  // namespace
+
+// The h rate is h/3 times the SPH divergence of the PARTICLE velocities (SWIFT's dvdr uses p->v;
+// the particles, and so h, move with v, not with the fluid velocity w the drift predicts). A
+// homologous particle motion v = a (x - c) over fluid at rest in the opposite sense, w = -v,
+// must give dh/dt = +a h, for MFM and for MFV.
+template <class S>
+void check_h_rate_follows_particles() {
+  Params params;
+  auto cloud = jittered_cloud(10, 0.05, 21);
+  density_loop(cloud);
+  gradient_loop(cloud, [](const Vec3&, int k) { return k == 0 || k == 4 ? 1.0 : 0.0; });
+  const double a = 0.3;
+  const Vec3 c{0.5, 0.5, 0.5};
+  for (auto& p : cloud.parts) {
+    p.v = a * (p.x - c);
+    p.w = -1.0 * p.v;
+    update_sound_speed(p);
+    S::prepare_force(p, params, 0.0);
+  }
+  int checked = 0;
+  for (std::size_t i = 0; i < cloud.parts.size(); ++i) {
+    if (!cloud.interior[i]) continue;
+    GizmoPart pi = cloud.parts[i];
+    for (std::size_t j = 0; j < cloud.parts.size(); ++j) {
+      const GizmoPart& pj = cloud.parts[j];
+      const Vec3 dx = pi.x - pj.x;
+      const double r = norm(dx);
+      if (j == i || r >= Wendland::gamma * pi.h) continue;
+      const auto Wi = kernels::evaluate<Wendland>(r, 1.0 / pi.h), Wj = kernels::evaluate<Wendland>(r, 1.0 / pj.h);
+      S::force_pair(pi, pj, ForcePair{dx, r, 1.0 / r, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params);
+    }
+    S::end_force(pi);
+    EXPECT_NEAR(pi.dh_dt, a * pi.h, 0.1 * a * pi.h) << "particle " << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(GizmoFlux, HRateFollowsParticleVelocitiesMfm) { check_h_rate_follows_particles<GizmoMfm>(); }
+TEST(GizmoFlux, HRateFollowsParticleVelocitiesMfv) { check_h_rate_follows_particles<GizmoMfv>(); }
+
+// The gravity time step of a GIZMO particle sees gravity alone (as SWIFT's, which passes no hydro
+// acceleration for GIZMO): a strong flux must not shorten it. An SPH particle's includes a_hydro.
+TEST(GizmoFlux, GravityTimestepIgnoresTheFluxes) {
+  Params params;
+  auto cloud = flux_ready_cloud(17, params);
+  const std::size_t i = (5 * 10 + 5) * 10 + 5;
+  GizmoPart pi = cloud.parts[i];
+  for (std::size_t j = 0; j < cloud.parts.size(); ++j) {
+    const GizmoPart& pj = cloud.parts[j];
+    const Vec3 dx = pi.x - pj.x;
+    const double r = norm(dx);
+    if (j == i || r >= Wendland::gamma * pi.h) continue;
+    const auto Wi = kernels::evaluate<Wendland>(r, 1.0 / pi.h), Wj = kernels::evaluate<Wendland>(r, 1.0 / pj.h);
+    GizmoMfv::force_pair(pi, pj, ForcePair{dx, r, 1.0 / r, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params);
+  }
+  GizmoMfv::end_force(pi);
+  pi.a_grav = {0, 0, -2};
+  ASSERT_GT(norm(pi.dp_dt) / pi.m, 10 * norm(pi.a_grav)) << "the flux dominates gravity";
+  RunConfig config;
+  const GravityStage gravity(config);
+  const double expected = std::sqrt(2 * config.gravity_eta * config.gravity_softening / 2.0);
+  EXPECT_DOUBLE_EQ(gravity.timestep(pi), expected);
+  PressureEnergyPart sph;
+  sph.a_grav = pi.a_grav;
+  sph.a_hydro = {0, 0, -6};
+  EXPECT_DOUBLE_EQ(gravity.timestep(sph), std::sqrt(2 * config.gravity_eta * config.gravity_softening / 8.0));
+}
 
 TEST(GizmoFlux, PairFluxIsAntisymmetric) {
   Params params;

@@ -8,6 +8,7 @@
 // Loops: density -> gradient (gather: v_sig and the Laplacian of u) -> prepare_force (Balsara,
 // switch updates) -> force (symmetric).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -32,6 +33,15 @@ struct AnarchyPuPart : PressureEnergyPart {
   // field of pj that the same loop writes for pj.
   double v_sig_grad = 0;  // max(2 c_i, max_j [c_i + c_j - 3 mu_ij]) over r < H_i
   double laplace_u = 0;   // 2 sum_j (m_j/rho_j)(u_i - u_j) dW_i/dr / r
+  // Conservative diffusion exchange (SPH.diffusion_conservative_exchange, docs/anarchy_u_change.md):
+  // the diffusion rate of the latest force loop (for the drift's prediction of u), the exchange
+  // integrated over each pair's common step, applied once at kick2, and the step being closed
+  // (set in prepare_force, -1 once kick2 has applied the exchange: "inactive"). An active
+  // neighbour adds an inactive particle's share atomically (its only write to a neighbour).
+  double du_dt_diffusion = 0;
+  mutable double diffusion_exchange = 0;
+  double diffusion_dt = -1;
+  bool diffusion_exchange_mode = false;
 };
 
 namespace anarchy {
@@ -46,6 +56,10 @@ struct Params {
   double diffusion_alpha_max = 1.0;
   double diffusion_alpha_min = 0.0;
   double kernel_gamma = kernels::WendlandC2::gamma;  // H = gamma_K h in the switches
+  // Each pair's diffusion exchange integrated over min(dt_i, dt_j) and applied once to both sides
+  // (an inactive partner gets its share from the active one): Sum_i m_i u_i is conserved with
+  // individual time steps, which SWIFT's rate form (each side's rate times its own step) is not.
+  bool diffusion_exchange = true;
 };
 
 // gamma_K of the kernel named in Scheme.kernel (the switches need H, prepare_force only gets h).
@@ -95,7 +109,8 @@ struct AnarchyPu : PressureEnergy {
   static Params read_params(ParameterFile& file) {
     Params params;
     // SPH.viscosity_alpha (initial) and SPH.u_change_timestep, off as in SWIFT@HEAD: with it on, the
-    // Sedov front drives dt below dt_min (configs/schemes/anarchy-pu.yaml says how).
+    // Sedov front drives dt below dt_min, through a large and correctly positive du/dt (diffusion
+    // and viscous heating of cold gas next to a 1e7 x hotter neighbour; docs/anarchy_u_change.md).
     params.pu = pu::read_params(file, 0.1, false);
     params.alpha_max = file.get_double("SPH.viscosity_alpha_max", params.alpha_max);
     params.alpha_min = file.get_double("SPH.viscosity_alpha_min", params.alpha_min);
@@ -104,6 +119,7 @@ struct AnarchyPu : PressureEnergy {
     params.diffusion_beta = file.get_double("SPH.diffusion_beta", params.diffusion_beta);
     params.diffusion_alpha_max = file.get_double("SPH.diffusion_alpha_max", params.diffusion_alpha_max);
     params.diffusion_alpha_min = file.get_double("SPH.diffusion_alpha_min", params.diffusion_alpha_min);
+    params.diffusion_exchange = file.get_bool("SPH.diffusion_conservative_exchange", params.diffusion_exchange);
     // Same key and default as RunConfig::kernel (which has already read it), so the value agrees.
     params.kernel_gamma = anarchy::kernel_gamma_for(file.get_string("Scheme.kernel", "wendland-c2"));
     if (params.alpha_min > params.alpha_max || params.diffusion_alpha_min > params.diffusion_alpha_max)
@@ -159,13 +175,18 @@ struct AnarchyPu : PressureEnergy {
     }
     p.balsara = sph::balsara(p, 1.0);  // without alpha (docs/physics.md 2.4)
     anarchy::update_switches(p, params, dt_current);
+    p.diffusion_exchange_mode = params.diffusion_exchange;
+    if (p.diffusion_exchange_mode) p.diffusion_dt = dt_current;
   }
 
-  static void force_reset(Part& p) { pu::force_reset(p); }
+  static void force_reset(Part& p) {
+    pu::force_reset(p);
+    p.du_dt_diffusion = 0;
+  }
 
   // One side of the symmetric force pair: PU pressure force, switched viscosity with the mean
   // gradient-loop signal velocity, and thermal diffusion (docs/physics.md 2.4, "Force loop").
-  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params& params) {
     const Vec3 v_ij = pi.v - pj.v;
     pu::pressure_force(pi, pj, pair, v_ij);
     const double dvdx = dot(v_ij, pair.dx);
@@ -178,16 +199,49 @@ struct AnarchyPu : PressureEnergy {
     pi.a_hydro -= (pj.m * nu * g_mean) * pair.dx;
     const double v_D = std::max(pi.c + pj.c + mu, 0.0);
     const double alpha_D_mean = 0.5 * (pi.alpha_D + pj.alpha_D);
-    pi.du_dt += pj.m * (0.5 * nu * dvdx * g_mean + alpha_D_mean * v_D * (pi.u - pj.u) * dW_sum * rho_sum_inv);
+    const double du_diffusion = pj.m * alpha_D_mean * v_D * (pi.u - pj.u) * dW_sum * rho_sum_inv;
+    pi.du_dt += pj.m * 0.5 * nu * dvdx * g_mean;
+    if (!params.diffusion_exchange) {
+      pi.du_dt += du_diffusion;
+    } else {
+      // The pair's exchange over the common part of the two steps; m_i du_i = -m_j du_j exactly.
+      pi.du_dt_diffusion += du_diffusion;
+      const bool j_active = pj.diffusion_dt >= 0;
+      const double dt = j_active ? std::min(pi.diffusion_dt, pj.diffusion_dt) : pi.diffusion_dt;
+      pi.diffusion_exchange += du_diffusion * dt;
+      if (!j_active && dt != 0)
+        std::atomic_ref<double>(pj.diffusion_exchange).fetch_add(-du_diffusion * dt * (pi.m / pj.m));
+    }
   }
   static void end_force(Part& p) { p.dh_dt *= p.h / 3.0; }
 
+  // SWIFT@2019's |0.1 u / (du/dt)| with the whole du/dt, diffusion included.
+  static double u_change_timestep(const Part& p) {
+    const double rate = p.du_dt + p.du_dt_diffusion;
+    return rate != 0 ? std::abs(0.1 * p.u / rate) : HUGE_VAL;
+  }
+
   static double timestep(const Part& p, const Params& params, double cfl, double kernel_gamma) {
     double dt = sph::cfl_timestep(p, cfl, kernel_gamma);  // p.v_sig = gradient-loop v_sig
-    if (params.pu.u_change_timestep) dt = std::min(dt, pu::u_change_timestep(p));
+    if (params.pu.u_change_timestep) dt = std::min(dt, u_change_timestep(p));
     return dt;
   }
-  // kick, reset_predicted, drift, internal_energy and pressure are PU's (inherited).
+  // Kick: PU's, then (exchange mode, kick2 closing a step) the diffusion exchanged over that step,
+  // with PU's "lose at most half" floor.
+  static void kick(Part& p, double dt) {
+    pu::kick(p, dt);
+    if (p.diffusion_exchange_mode && p.diffusion_dt >= 0) {
+      p.u_full = std::max(p.u_full + p.diffusion_exchange, 0.5 * p.u_full);
+      p.diffusion_exchange = 0;
+      p.diffusion_dt = -1;
+    }
+  }
+  // Drift: PU's, with the diffusion rate in the prediction of u (exchange mode keeps it apart).
+  static void drift(Part& p, double dt) {
+    pu::drift(p, dt);
+    if (p.du_dt_diffusion != 0) p.u = std::max(p.u + p.du_dt_diffusion * dt, 0.0);
+  }
+  // reset_predicted, internal_energy and pressure are PU's (inherited).
 
   static std::vector<OutputField<Part>> output_fields() {
     return {

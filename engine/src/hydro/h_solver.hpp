@@ -1,7 +1,8 @@
 #pragma once
 // The smoothing-length solve of docs/physics.md 1.4 (SWIFT runner_do_ghost), shared by every scheme:
 // Newton-Raphson on f(h) = h^3 n(h) - eta^3 with a bracket, the [h/2, 2h] clamp, bisection in
-// volume when Newton only swaps the bracket ends, the no-neighbour doubling and the h_max cap.
+// volume when Newton only swaps the bracket ends, the no-neighbour doubling and the h_max cap
+// (which keeps the last densities).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -54,11 +55,20 @@ struct HSolverParams {
 
 struct HSolveResult {
   double h;
-  double n, dn_dh;  // number density and its h-derivative at h, self term included
+  double n, dn_dh;  // number density and its h-derivative at density_h, self term included
+  // h within the grad-h guard's margin of h_max (h > 0.9999 h_max, docs/physics.md 1.5): capped
+  // there, or converged just below it. The schemes switch their grad-h terms off.
   bool at_h_max;
   bool converged;
   int iterations;
+  // The h at which n, dn/dh and the entries' kernel values were evaluated: h itself, except when
+  // the iteration jumped to h_max, which keeps the densities of the previous h (docs/physics.md
+  // 1.4 step 7, SWIFT's runner_do_ghost) instead of recomputing them there.
+  double density_h;
 };
+
+// The grad-h guard's margin below h_max (docs/physics.md 1.5, SWIFT@HEAD's 0.9999 h_max).
+constexpr double h_max_guard = 0.9999;
 
 // Number density n(h) and dn/dh over the entries within H = gamma h, with the self term.
 // `neighbour_sum` receives the sum over j != i alone (the no-neighbour test). The kernel values
@@ -89,6 +99,7 @@ HSolveResult solve_smoothing_length(double h, NeighbourList& list, const HSolver
   h = std::clamp(h, params.h_min > 0 ? params.h_min : 0.0, params.h_max);
   double n = 0, dn_dh = 0;
   for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
+    const double h_evaluated = h;
     ensure_radius(K::gamma * h);
     double neighbour_sum;
     number_density<K>(list, h, n, dn_dh, neighbour_sum);
@@ -102,27 +113,26 @@ HSolveResult solve_smoothing_length(double h, NeighbourList& list, const HSolver
       const double f = h3 * n - target;
       if (f < 0) left = std::max(left, h);
       if (f > 0) right = std::min(right, h);
-      if (h >= params.h_max && f < 0) return {h, n, dn_dh, true, true, iteration};
+      if (h >= params.h_max && f < 0) return {h, n, dn_dh, true, true, iteration, h};
       const double f_prime = h3 * dn_dh + 3.0 * h * h * n;
       h_new = f_prime != 0 ? h - f / f_prime : h;
       h_new = std::clamp(h_new, 0.5 * h, 2.0 * h);
       h_new = std::clamp(h_new, left, std::max(left, right));
     }
-    if (std::abs(h_new - h) <= params.tolerance * h) return {h, n, dn_dh, false, true, iteration};
+    if (std::abs(h_new - h) <= params.tolerance * h)
+      return {h, n, dn_dh, h > h_max_guard * params.h_max, true, iteration, h};
     if ((h_new == left && h == right) || (h_new == right && h == left))
       h = std::cbrt(0.5 * (left * left * left + right * right * right));
     else
       h = h_new;
     if (params.h_min > 0 && h < params.h_min) h = params.h_min;
     if (h >= params.h_max) {
-      h = params.h_max;
-      ensure_radius(K::gamma * h);
-      double neighbour_sum_at_max;
-      number_density<K>(list, h, n, dn_dh, neighbour_sum_at_max);
-      return {h, n * correction, dn_dh * correction, true, true, iteration};
+      // Accept h_max with the densities (and the entries' kernel values) of the h just
+      // evaluated, as SWIFT does: no re-evaluation at h_max.
+      return {params.h_max, n, dn_dh, true, true, iteration, h_evaluated};
     }
   }
-  return {h, n, dn_dh, false, false, params.max_iterations};
+  return {h, n, dn_dh, false, false, params.max_iterations, h};
 }
 
 }  // namespace arena

@@ -61,7 +61,7 @@ class DensityLoop {
           if (!result.converged) failed_id = p.id;
           iterations += result.iterations;
           p.h = result.h;
-          pairs += accumulate_density(parts, p, list, {result.n, result.dn_dh, result.at_h_max});
+          pairs += accumulate_density(parts, p, list, {result.n, result.dn_dh, result.at_h_max, result.density_h});
           // GIZMO (docs/physics.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
           // again with n multiplied by w_corr (w_corr is 1 at the first solve: reset at every kick).
           if constexpr (requires { S::reduce_w_corr(p); })
@@ -71,7 +71,7 @@ class DensityLoop {
               if (!again.converged) failed_id = p.id;
               iterations += again.iterations;
               p.h = again.h;
-              pairs += accumulate_density(parts, p, list, {again.n, again.dn_dh, again.at_h_max});
+              pairs += accumulate_density(parts, p, list, {again.n, again.dn_dh, again.at_h_max, again.density_h});
             }
           if constexpr (S::has_gradient_loop) kept_.keep(i, list);
         }
@@ -126,7 +126,8 @@ class DensityLoop {
   // The scheme's density sums at the solved h, from the kernel values the solve left in `list`.
   static std::uint64_t accumulate_density(const std::vector<Part>& parts, Part& p, const NeighbourList& list,
                                           const DensityContext& ctx) {
-    const double h_inv = 1.0 / p.h;
+    // The self term at the h of the neighbours' kernel values (h_max keeps the last densities).
+    const double h_inv = 1.0 / (ctx.density_h > 0 ? ctx.density_h : p.h);
     S::density_reset(p);
     const double w0 = kernels::self_value<K>(h_inv);
     S::density_self(p, w0, -3.0 * w0 * h_inv);

@@ -110,6 +110,7 @@ struct GizmoPart : PartCore {
   mutable double exchange_E = 0;
   double flux_dt = -1;
   bool exchange_mode = false;  // Gizmo.conservative_flux_exchange, copied in prepare_force
+  bool energy_floor = false;   // Gizmo.thermal_energy_floor, copied in prepare_force
 };
 
 inline double primitive(const GizmoPart& p, int k) {
@@ -135,6 +136,12 @@ struct Params {
   bool limiter_include_self = false;        // include phi_i in the cell extrema (alpha >= 0)
   bool conservative_flux_exchange = false;  // HEAD option; the 2019 rates are the default
   HllcVariant hllc_variant = HllcVariant::toro;
+  // Gizmo.thermal_energy_floor: a kick (and the drift's prediction) lets the thermal energy E fall
+  // by at most half, as Hopkins' GIZMO limits its internal energy and as the SPH schemes here do
+  // (docs/physics.md 3.3). Without it, E = m u of cold supersonic gas (kinetic/thermal ~ 1e5 on
+  // Noh) goes negative on one step's conversion error F_E - u.F_p + |u|^2 F_m / 2, the clamp sets
+  // it to 0, and the rescue turns the particle into vacuum, deleting its mass (stress/README.md).
+  bool thermal_energy_floor = true;
 };
 
 inline Params read_params(ParameterFile& file) {
@@ -143,6 +150,7 @@ inline Params read_params(ParameterFile& file) {
   p.face_limiter = file.get_bool("Gizmo.face_limiter", true);
   p.limiter_include_self = file.get_bool("Gizmo.slope_limiter_include_self", false);
   p.conservative_flux_exchange = file.get_bool("Gizmo.conservative_flux_exchange", false);
+  p.thermal_energy_floor = file.get_bool("Gizmo.thermal_energy_floor", true);
   const std::string variant = file.get_string("Gizmo.hllc_variant", "toro");
   if (variant == "toro")
     p.hllc_variant = HllcVariant::toro;

@@ -94,16 +94,20 @@ void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const 
   // 1. Signal speed for the time step.
   const double c_sum = (pi.rho > 0 && pj.rho > 0) ? pi.c + pj.c : 0.0;
   const double w_dot_dx = dot(pi.w - pj.w, pair.dx);
+  const double v_dot_dx = dot(pi.v - pj.v, pair.dx);
   double d = w_dot_dx;
-  if constexpr (Policy::mass_flux) d = std::min(d, dot(pi.v - pj.v, pair.dx));
+  if constexpr (Policy::mass_flux) d = std::min(d, v_dot_dx);
   const double v_sig = c_sum - 3.0 * std::min(0.0, d) * pair.r_inv;
   pi.v_sig = std::max(pi.v_sig, v_sig);
 
-  // 2. h rate, SPH form (fluid velocities, as SWIFT's dvdr); scaled by h/3 in end_force.
-  if (pj.rho > 0) pi.dh_dt -= pj.m / pj.rho * w_dot_dx * pair.dWi_dr * pair.r_inv;
+  // 2. h rate, SPH form of the divergence of the PARTICLE velocities (SWIFT's dvdr uses p->v):
+  // h follows the particles, which move with v, not with the fluid velocity w that the drift
+  // predicts between kicks (the two differ by the flux rates' dp/dt / m times the time since the
+  // kick). Scaled by h/3 in end_force.
+  if (pj.rho > 0) pi.dh_dt -= pj.m / pj.rho * v_dot_dx * pair.dWi_dr * pair.r_inv;
   if (share) {
     share->v_sig = std::max(share->v_sig, v_sig);
-    if (pi.rho > 0) share->dh += pi.m / pi.rho * w_dot_dx * pair.dWj_dr * pair.r_inv;
+    if (pi.rho > 0) share->dh += pi.m / pi.rho * v_dot_dx * pair.dWj_dr * pair.r_inv;
   }
 
   // 3. Face area and normal.

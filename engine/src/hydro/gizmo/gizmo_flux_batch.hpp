@@ -102,15 +102,15 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
       const double c_pair = c_i + cj[k];
       const double c_sum = rho_j > 0 ? c_pair * rho_i_positive : 0.0;
       const double w_dot_dx = (w_i.x - prim[1][k]) * dx + (w_i.y - prim[2][k]) * dy + (w_i.z - prim[3][k]) * dz;
+      const double v_dot_dx = (v_i.x - vj[0][k]) * dx + (v_i.y - vj[1][k]) * dy + (v_i.z - vj[2][k]) * dz;
       double d = w_dot_dx;
-      if constexpr (Policy::mass_flux)
-        d = min_of(d, (v_i.x - vj[0][k]) * dx + (v_i.y - vj[1][k]) * dy + (v_i.z - vj[2][k]) * dz);
+      if constexpr (Policy::mass_flux) d = min_of(d, v_dot_dx);
       o_vsig[k] = c_sum - 3.0 * min_of(0.0, d) * r_inv;
 
-      // 2. h rates.
-      const double dhi = mj[k] / rho_j * w_dot_dx * b.dWi[k] * r_inv;
+      // 2. h rates (particle velocities, as flux_pair).
+      const double dhi = mj[k] / rho_j * v_dot_dx * b.dWi[k] * r_inv;
       o_dhi[k] = rho_j > 0 ? dhi : 0.0;
-      o_dhj[k] = m_over_rho_i * w_dot_dx * b.dWj[k] * r_inv;
+      o_dhj[k] = m_over_rho_i * v_dot_dx * b.dWj[k] * r_inv;
 
       // 3. Face area and normal.
       const double Vjk = Vj[k];

@@ -8,6 +8,7 @@
 // Gizmo.conservative_flux_exchange (SWIFT@HEAD): the force loop integrates the fluxes over
 // min(dt_i, dt_j) and gives inactive neighbours their share, kick2 applies them once, and the
 // drift predicts the primitives from their gradients.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string_view>
@@ -82,6 +83,7 @@ struct GizmoScheme {
     p.mass_flux_dx = {};
     p.dh_dt = 0;
     p.exchange_mode = params.conservative_flux_exchange;
+    p.energy_floor = params.thermal_energy_floor;
     if (p.exchange_mode) p.flux_dt = dt_current;
   }
   static void force_reset(Part&) {}
@@ -104,10 +106,12 @@ struct GizmoScheme {
     flux_batch<Policy>(pi, parts, sources, batch, params, shares);
   }
   static void receive_pair(Part& p, PairShare& share) { receive_flux<Policy>(p, share); }
-  static void end_force(Part& p) {
-    p.dh_dt *= p.h / 3.0;
-    p.a_hydro = p.m > 0 ? p.dp_dt * (1.0 / p.m) : Vec3{};  // informative; the drift uses the rates
-  }
+  // a_hydro stays zero: the flux rates live in dp_dt, and the gravity time step (docs/physics.md 4,
+  // sqrt(2 eta eps / |a_grav + a_hydro|)) must see gravity alone for GIZMO, as in SWIFT, whose
+  // GIZMO parts carry no hydro acceleration into gravity_compute_timestep_self. Counting dp/dt / m
+  // there only shortened GIZMO's steps in self-gravitating runs (Evrard); the hydro condition
+  // already bounds them through v_max.
+  static void end_force(Part& p) { p.dh_dt *= p.h / 3.0; }
 
   // Delta t = C_CFL R / v_max with R = (3V/4pi)^(1/3), v_max = max(|w - v| + c, neighbour max).
   static double timestep(const Part& p, const Params&, double cfl, double) {
@@ -124,12 +128,12 @@ struct GizmoScheme {
     if (!p.exchange_mode) {
       p.m += p.dm_dt * dt;
       p.momentum += p.dp_dt * dt;
-      p.energy += p.dE_dt * dt;
+      p.energy = floored_energy(p, p.energy + p.dE_dt * dt);
       finish_kick(p);
     } else if (p.flux_dt >= 0) {  // kick2 closing a step: apply the exchanged fluxes once
       p.m += p.exchange_m;
       p.momentum += Vec3{p.exchange_p[0], p.exchange_p[1], p.exchange_p[2]};
-      p.energy += p.exchange_E;
+      p.energy = floored_energy(p, p.energy + p.exchange_E);
       p.exchange_m = p.exchange_E = 0;
       p.exchange_p = {};
       p.flux_dt = -1;
@@ -154,7 +158,7 @@ struct GizmoScheme {
         if (p.volume > 0) p.rho += p.dm_dt * dt / p.volume;
       if (p.m > 0) {
         p.w += p.dp_dt * (dt / p.m);
-        p.P = (hydro_gamma - 1.0) * p.rho * (p.energy + p.dE_dt * dt) / p.m;
+        p.P = (hydro_gamma - 1.0) * p.rho * floored_energy(p, p.energy + p.dE_dt * dt) / p.m;
       }
     } else {
       drift_with_gradients(p, dt);
@@ -205,6 +209,10 @@ struct GizmoScheme {
   }
 
  private:
+  // E after an update to `updated`: at least half the current E with the floor on.
+  static double floored_energy(const Part& p, double updated) {
+    return p.energy_floor ? std::max(updated, 0.5 * p.energy) : updated;
+  }
   static void finish_kick(Part& p) {
     if (p.energy < 0) p.energy = 0;  // E >= m u_min, u_min = 0
     rescue(p.m, p.momentum, p.energy);
