@@ -40,8 +40,10 @@ void check_shape(hid_t dataset, const std::string& file, const std::string& name
   const bool ok = (dims.size() == 1 && components == 1 && dims[0] == n) ||
                   (dims.size() == 2 && dims[0] == n && dims[1] == static_cast<hsize_t>(components));
   if (!ok) {
-    const std::string expected = components == 1 ? "(" + std::to_string(n) + ",)"
-                                                 : "(" + std::to_string(n) + ", " + std::to_string(components) + ")";
+    // Appended, not "(" + std::string: GCC 12 warns falsely (-Wrestrict, GCC bug 105329) on that form.
+    std::string expected = "(";
+    expected += std::to_string(n);
+    expected += components == 1 ? std::string(",)") : ", " + std::to_string(components) + ")";
     throw InputError(file + ": dataset /PartType0/" + name + " has shape " + shape_text(dims) + ", expected " +
                      expected + " as /PartType0/Coordinates has " + std::to_string(n) + " rows");
   }
