@@ -190,11 +190,11 @@ TEST(SwiftParameters, UnknownKeysStayErrors) {
 }
 
 TEST(SwiftParameters, SettingsWithoutAnEquivalentAreRefusedNotIgnored) {
-  for (const std::string& bad : {"SPH: {minimal_temperature: 100}",
-                                 "InitialConditions: {file_name: ic.hdf5, "
-                                 "replicate: 2}",
-                                 "InitialConditions: {file_name: ic.hdf5, shift: [0.5, 0, 0]}"}) {
-    const auto path = write_file("d.yml", "TimeIntegration: {time_end: 1}\n" + bad + "\n");
+  for (const char* bad : {"SPH: {minimal_temperature: 100}",
+                          "InitialConditions: {file_name: ic.hdf5, "
+                          "replicate: 2}",
+                          "InitialConditions: {file_name: ic.hdf5, shift: [0.5, 0, 0]}"}) {
+    const auto path = write_file("d.yml", std::string("TimeIntegration: {time_end: 1}\n") + bad + "\n");
     try {
       ParameterFile::load(path);
       FAIL() << bad << " was accepted";

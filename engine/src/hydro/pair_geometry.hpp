@@ -43,7 +43,7 @@ inline ForcePair force_pair_geometry(const Vec3& dx, double r2, double hi_inv, d
 struct DensityContext {
   double n;  // kernel-weighted number density incl. self
   double dn_dh;
-  bool at_h_max;  // h > 0.9999 h_max: grad-h terms are switched off (docs/physics.md 1.5)
+  bool at_h_max;         // h > 0.9999 h_max: grad-h terms are switched off (docs/physics.md 1.5)
   double density_h = 0;  // the h of n and of the kernel values (HSolveResult::density_h); 0: p.h
 };
 
