@@ -14,6 +14,13 @@
 
 namespace arena::test {
 
+// One (scheme, kernel) pair of a typed test.
+template <class S, class K>
+struct Case {
+  using Scheme = S;
+  using Kernel = K;
+};
+
 struct DerivativeError {
   double amplitude_ratio;  // fitted cos(2 pi x) amplitude of a_x over the exact one
   double residual;         // rms of a_x minus the exact field, over the exact amplitude

@@ -7,14 +7,9 @@ using namespace arena;
 
 template <class Pair>
 class GizmoDerivatives : public ::testing::Test {};
-template <class S, class K>
-struct Case {
-  using Scheme = S;
-  using Kernel = K;
-};
-using Cases = ::testing::Types<Case<GizmoMfm, kernels::CubicSpline>, Case<GizmoMfm, kernels::QuinticSpline>,
-                               Case<GizmoMfm, kernels::WendlandC2>, Case<GizmoMfv, kernels::CubicSpline>,
-                               Case<GizmoMfv, kernels::QuinticSpline>, Case<GizmoMfv, kernels::WendlandC2>>;
+using Cases = ::testing::Types<test::Case<GizmoMfm, kernels::CubicSpline>, test::Case<GizmoMfm, kernels::QuinticSpline>,
+                               test::Case<GizmoMfm, kernels::WendlandC2>, test::Case<GizmoMfv, kernels::CubicSpline>,
+                               test::Case<GizmoMfv, kernels::QuinticSpline>, test::Case<GizmoMfv, kernels::WendlandC2>>;
 TYPED_TEST_SUITE(GizmoDerivatives, Cases);
 
 TYPED_TEST(GizmoDerivatives, AccelerationIsMinusPressureGradientOverDensity) {

@@ -8,17 +8,14 @@ using namespace arena;
 
 template <class Pair>
 class SphDerivatives : public ::testing::Test {};
-template <class S, class K>
-struct Case {
-  using Scheme = S;
-  using Kernel = K;
-};
-using Cases = ::testing::Types<Case<DensityEnergy, kernels::CubicSpline>, Case<DensityEnergy, kernels::QuinticSpline>,
-                               Case<DensityEnergy, kernels::WendlandC2>, Case<DensityEntropy, kernels::CubicSpline>,
-                               Case<DensityEntropy, kernels::QuinticSpline>, Case<DensityEntropy, kernels::WendlandC2>,
-                               Case<PressureEnergy, kernels::CubicSpline>, Case<PressureEnergy, kernels::QuinticSpline>,
-                               Case<PressureEnergy, kernels::WendlandC2>, Case<AnarchyPu, kernels::CubicSpline>,
-                               Case<AnarchyPu, kernels::QuinticSpline>, Case<AnarchyPu, kernels::WendlandC2>>;
+using Cases =
+    ::testing::Types<test::Case<DensityEnergy, kernels::CubicSpline>, test::Case<DensityEnergy, kernels::QuinticSpline>,
+                     test::Case<DensityEnergy, kernels::WendlandC2>, test::Case<DensityEntropy, kernels::CubicSpline>,
+                     test::Case<DensityEntropy, kernels::QuinticSpline>,
+                     test::Case<DensityEntropy, kernels::WendlandC2>, test::Case<PressureEnergy, kernels::CubicSpline>,
+                     test::Case<PressureEnergy, kernels::QuinticSpline>,
+                     test::Case<PressureEnergy, kernels::WendlandC2>, test::Case<AnarchyPu, kernels::CubicSpline>,
+                     test::Case<AnarchyPu, kernels::QuinticSpline>, test::Case<AnarchyPu, kernels::WendlandC2>>;
 TYPED_TEST_SUITE(SphDerivatives, Cases);
 
 TYPED_TEST(SphDerivatives, AccelerationIsMinusPressureGradientOverDensity) {

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from study_config import private_config as _private_config
 
 ROOT = Path(__file__).resolve().parents[2]
 ARENA = ROOT / "build" / "bin" / "arena"
@@ -39,18 +40,6 @@ TINY_TIMEOUT = 1500  # seconds
 pytestmark = pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)")
 
 
-def _private_config(tmp: Path, name: str, **changes) -> Path:
-    """Copy configs/<name>.yaml into ``tmp`` with a private scheme dir and no build rule."""
-    schemes = tmp / "schemes"
-    if not schemes.exists():
-        shutil.copytree(ROOT / "configs" / "schemes", schemes)
-    cfg = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
-    cfg["scheme_dir"] = str(schemes)
-    cfg["engine"] = dict(cfg.get("engine") or {}, build=False)
-    cfg.update(changes)
-    path = tmp / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return path
 
 
 def _snakemake(workdir: Path, configfile: Path, *args: str, timeout: int = 600) -> subprocess.CompletedProcess:

@@ -36,6 +36,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from study_config import private_config as _private_config
 
 ROOT = Path(__file__).resolve().parents[2]
 ARENA = ROOT / "build" / "bin" / "arena"
@@ -55,17 +56,6 @@ pytestmark = [
 
 
 # --------------------------------------------------------------------------- helpers
-def _private_config(tmp: Path, name: str, **changes) -> Path:
-    schemes = tmp / "schemes"
-    if not schemes.exists():
-        shutil.copytree(ROOT / "configs" / "schemes", schemes)
-    cfg = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
-    cfg["scheme_dir"] = str(schemes)
-    cfg["engine"] = dict(cfg.get("engine") or {}, build=False)
-    cfg.update(changes)
-    path = tmp / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return path
 
 
 def _snakemake_cmd(workdir: Path, configfile: Path, *args: str) -> list[str]:
