@@ -15,7 +15,7 @@ add_library(arena_fuzz_readers STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/io/hdf5_io.cpp)
 target_include_directories(arena_fuzz_readers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../src ${HDF5_INCLUDE_DIRS})
 target_compile_options(arena_fuzz_readers PUBLIC ${ARENA_FUZZ_FLAGS})
-target_link_libraries(arena_fuzz_readers PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp)
+target_link_libraries(arena_fuzz_readers PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp spdlog::spdlog)
 
 foreach(target fuzz_parameters fuzz_ic_bytes fuzz_ic_structure)
   add_executable(${target} ${target}.cpp)
