@@ -306,6 +306,22 @@ Cloud flux_ready_cloud(unsigned seed, const Params& params) {
 }
 }  // namespace
 
+// Every force pair of particle i against the cloud (brute force), then its end_force.
+template <class S>
+GizmoPart forces_on(const Cloud& cloud, std::size_t i, const Params& params) {
+  GizmoPart pi = cloud.parts[i];
+  for (std::size_t j = 0; j < cloud.parts.size(); ++j) {
+    const GizmoPart& pj = cloud.parts[j];
+    const Vec3 dx = pi.x - pj.x;
+    const double r = norm(dx);
+    if (j == i || r >= Wendland::gamma * pi.h) continue;
+    const auto Wi = kernels::evaluate<Wendland>(r, 1.0 / pi.h), Wj = kernels::evaluate<Wendland>(r, 1.0 / pj.h);
+    S::force_pair(pi, pj, ForcePair{dx, r, 1.0 / r, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params);
+  }
+  S::end_force(pi);
+  return pi;
+}
+
 // The h rate is h/3 times the SPH divergence of the PARTICLE velocities (SWIFT's dvdr uses p->v;
 // the particles, and so h, move with v, not with the fluid velocity w the drift predicts). A
 // homologous particle motion v = a (x - c) over fluid at rest in the opposite sense, w = -v,
@@ -327,16 +343,7 @@ void check_h_rate_follows_particles() {
   int checked = 0;
   for (std::size_t i = 0; i < cloud.parts.size(); ++i) {
     if (!cloud.interior[i]) continue;
-    GizmoPart pi = cloud.parts[i];
-    for (std::size_t j = 0; j < cloud.parts.size(); ++j) {
-      const GizmoPart& pj = cloud.parts[j];
-      const Vec3 dx = pi.x - pj.x;
-      const double r = norm(dx);
-      if (j == i || r >= Wendland::gamma * pi.h) continue;
-      const auto Wi = kernels::evaluate<Wendland>(r, 1.0 / pi.h), Wj = kernels::evaluate<Wendland>(r, 1.0 / pj.h);
-      S::force_pair(pi, pj, ForcePair{dx, r, 1.0 / r, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params);
-    }
-    S::end_force(pi);
+    const GizmoPart pi = forces_on<S>(cloud, i, params);
     EXPECT_NEAR(pi.dh_dt, a * pi.h, 0.1 * a * pi.h) << "particle " << i;
     ++checked;
   }
@@ -352,16 +359,7 @@ TEST(GizmoFlux, GravityTimestepIgnoresTheFluxes) {
   Params params;
   auto cloud = flux_ready_cloud(17, params);
   const std::size_t i = (5 * 10 + 5) * 10 + 5;
-  GizmoPart pi = cloud.parts[i];
-  for (std::size_t j = 0; j < cloud.parts.size(); ++j) {
-    const GizmoPart& pj = cloud.parts[j];
-    const Vec3 dx = pi.x - pj.x;
-    const double r = norm(dx);
-    if (j == i || r >= Wendland::gamma * pi.h) continue;
-    const auto Wi = kernels::evaluate<Wendland>(r, 1.0 / pi.h), Wj = kernels::evaluate<Wendland>(r, 1.0 / pj.h);
-    GizmoMfv::force_pair(pi, pj, ForcePair{dx, r, 1.0 / r, Wi.dw_dr, Wj.dw_dr, Wi.w, Wj.w}, params);
-  }
-  GizmoMfv::end_force(pi);
+  GizmoPart pi = forces_on<GizmoMfv>(cloud, i, params);
   pi.a_grav = {0, 0, -2};
   ASSERT_GT(norm(pi.dp_dt) / pi.m, 10 * norm(pi.a_grav)) << "the flux dominates gravity";
   RunConfig config;
