@@ -29,23 +29,22 @@ def positive_int(text: str) -> int:
     return value
 
 
-def positive_float(text: str) -> float:
-    """A finite number > 0 (argparse type)."""
+def _finite_float(text: str, above_zero: bool) -> float:
+    """A finite number > 0 (``above_zero``) or >= 0; the argparse error says which."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    if not (math.isfinite(value) and (value > 0 if above_zero else value >= 0)):
+        raise argparse.ArgumentTypeError(f"must be a finite number {'>' if above_zero else '>='} 0, got {text}")
     return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0 (argparse type)."""
+    return _finite_float(text, above_zero=True)
 
 
 def non_negative_float(text: str) -> float:
     """A finite number >= 0 (argparse type)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
-    return value
+    return _finite_float(text, above_zero=False)
