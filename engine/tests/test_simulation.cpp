@@ -141,3 +141,41 @@ TYPED_TEST(SchemeTest, UniformFlowAcrossPeriodicFacesStaysUniform) {
     ASSERT_LT(norm(ic.box.nearest(p.x - expected)), 1e-9) << "particle " << p.id;
   }
 }
+
+// The limiter's wake-up at t = 0 (docs/physics.md 3.5; issue 21, item 4): every bin is 0 in the
+// first force loop, so the neighbour bins it records say nothing. A particle 10^6 times hotter
+// than the gas around it makes its partners take its short step (their v_sig holds its sound
+// speed), and the next ring out keeps the cold gas's long one. Before the first step the
+// particles on the shortest steps (the hot one and its partners: the smallest bin and the one
+// above) must have no gather neighbour (r < H_i) more than two bins above them. (The woken ring
+// wakes its own neighbours when it next starts a step, as in SWIFT: the rule is per marker.)
+// Without the limiter the contrast must be larger, or the test would prove nothing.
+TYPED_TEST(SchemeTest, LimiterWakesNeighboursOfAHotParticleAtTimeZero) {
+  using S = TypeParam;
+  auto ic = test::lattice(8, 1.0, 1.0);
+  std::size_t hot = 0;
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < norm2(ic.x[hot] - Vec3{0.5, 0.5, 0.5})) hot = i;
+  ic.u[hot] = 1e6;
+  auto largest_contrast = [&](bool limiter) {
+    auto config = test::config_for("limiter_t0", 0.1);
+    config.timestep_limiter = limiter;
+    Simulation<S, Wendland> sim(
+        config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
+    sim.initialise();
+    int largest = 0, smallest_bin = max_time_bin;
+    for (const auto& p : sim.particles()) {
+      EXPECT_GT(p.time_bin, 0) << "particle " << p.id << " has no step after the t = 0 evaluation";
+      smallest_bin = std::min<int>(smallest_bin, p.time_bin);
+    }
+    for (const auto& pi : sim.particles()) {
+      if (pi.time_bin > smallest_bin + 1) continue;
+      for (const auto& pj : sim.particles())
+        if (norm(ic.box.nearest(pj.x - pi.x)) < Wendland::gamma * pi.h)
+          largest = std::max(largest, pj.time_bin - pi.time_bin);
+    }
+    return largest;
+  };
+  EXPECT_LE(largest_contrast(true), 2);
+  EXPECT_GT(largest_contrast(false), 4) << "the IC must need the limiter";
+}

@@ -206,11 +206,18 @@ class Stepper {
 
   // Limiter (b): neighbours more than two bins above a particle starting a step are woken.
   // Only particles whose force partners sat that high can need it. Returns the woken particles.
+  // A partner bin of 0 is one not yet assigned (the first step: new_bin never gives 0), and such
+  // partners are all active now, so the largest new active bin bounds theirs.
   template <class Search, class Remember>
   std::vector<std::uint32_t> wake_up_neighbours(std::vector<Part>& parts, const Search& search, Remember&& remember) {
+    TimeBin active_max = 0;
+    for (const auto i : active_) active_max = std::max(active_max, parts[i].time_bin);
     std::vector<std::uint32_t> candidates;
-    for (const auto i : active_)
-      if (parts[i].max_ngb_bin + 1 > parts[i].time_bin + 2) candidates.push_back(i);
+    for (const auto i : active_) {
+      const Part& p = parts[i];
+      const int ngb_bound = p.max_ngb_bin > 0 ? p.max_ngb_bin + 1 : active_max;
+      if (ngb_bound > p.time_bin + 2) candidates.push_back(i);
+    }
     if (candidates.empty()) return {};
     // Each candidate marks the smallest bin asked of each neighbour; the first mark collects it.
     auto woken = search.collect_within_support(candidates, [&](std::uint32_t i, std::uint32_t j) {
