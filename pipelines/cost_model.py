@@ -164,7 +164,7 @@ def collect(results: Path) -> dict[str, list[dict[str, Any]]]:
     return {"runs": runs, "glasses": glasses, "python_jobs": python}
 
 
-_ORDINALS = {"third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8}
+_ORDINALS = {"third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7, "eighth": 8, "ninth": 9}
 
 
 def study_time_sessions(path: Path) -> dict[int, dict[str, Any]]:
@@ -217,10 +217,38 @@ def _cpu_model() -> str:
     return "unknown"
 
 
+def thread_pairs(runs: list[dict[str, Any]], pair_dirs: Iterable[Path]) -> dict[str, Any]:
+    """The `parallel` entry from multi-thread twins of one-thread calibration runs (bench/
+    thread_pairs.sh): speed = median over the pairs of one-thread CPU seconds / (T x T-thread
+    wall), f = 0. On this 2-CPU machine eff(2) and the speed of a CPU whose neighbour is busy
+    cannot be told apart, so the one number holds both (bench/cost_model.md "parallel")."""
+    ones = {(r["test"], r["scheme"], r["kernel"], r["n"]): r for r in runs if r["threads"] == 1}
+    pairs = []
+    for d in pair_dirs:
+        for r in collect(d)["runs"]:
+            one = ones.get((r["test"], r["scheme"], r["kernel"], r["n"]))
+            if one is None or r["threads"] < 2 or r["steps"] != one["steps"]:
+                continue
+            pairs.append(dict(test=r["test"], scheme=r["scheme"], n=r["n"], threads=r["threads"],
+                              one_thread_core_seconds=one["core_seconds"], wall_seconds=r["wall_seconds"],
+                              ratio=round(one["core_seconds"] / (r["threads"] * r["wall_seconds"]), 4),
+                              source=str(d)))
+    if not pairs:
+        raise CostError(f"{', '.join(map(str, pair_dirs))}: no multi-thread run with a one-thread "
+                        "calibration twin (same test, scheme, kernel, N and steps)")
+    speed = statistics.median(p["ratio"] for p in pairs)
+    return {"serial_fraction": 0.0, "speed": round(speed, 4), "pairs": pairs,
+            "source": f"median of {len(pairs)} thread pairs (one-thread CPU s / (T x T-thread wall)): "
+                      "this machine's T-thread factor eff(T) x speed; f (the scaling beyond 2 threads) "
+                      "is not measurable on 2 CPUs"}
+
+
 def calibrate(dirs: Iterable[Path], previous: dict[str, Any] | None,
-              step_counts: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+              step_counts: list[dict[str, Any]] | None = None,
+              pair_dirs: list[Path] | None = None) -> dict[str, Any]:
     """The calibration file's content from the runs in ``dirs`` (and extra ``step_counts``);
-    `parallel` and `notes` are kept from ``previous`` (see bench/cost_model.md)."""
+    `parallel` from the thread pairs in ``pair_dirs`` if given, else kept from ``previous``
+    with `notes` (see bench/cost_model.md)."""
     out: dict[str, Any] = {"format": 1, "runs": [], "glasses": [], "python_jobs": [],
                            "step_counts": list(step_counts or [])}
     for d in dirs:
@@ -238,6 +266,8 @@ def calibrate(dirs: Iterable[Path], previous: dict[str, Any] | None,
     prev = previous or {}
     out["parallel"] = prev.get("parallel") or {"serial_fraction": 0.1,
                                               "source": "default (not measured)"}
+    if pair_dirs:
+        out["parallel"] = thread_pairs(out["runs"], pair_dirs)
     out["notes"] = prev.get("notes") or []
     if prev.get("faithful_glass_steps"):
         out["faithful_glass_steps"] = prev["faithful_glass_steps"]

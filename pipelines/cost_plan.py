@@ -288,7 +288,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     previous = json.loads(out.read_text(encoding="utf-8")) if out.exists() else None
     steps = step_counts_from(Path(args.steps_from), args.steps_session) if args.steps_from else (
         (previous or {}).get("step_counts") if args.keep_step_counts else None)
-    data = calibrate([Path(d) for d in args.results], previous, steps)
+    data = calibrate([Path(d) for d in args.results], previous, steps,
+                     [Path(d) for d in args.thread_pairs or []])
     if args.serial_fraction is not None or args.speed is not None:
         data["parallel"] = {"serial_fraction": args.serial_fraction or 0.0, "speed": args.speed or 1.0,
                             "source": args.parallel_source or "given on the command line"}
@@ -329,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, help="quiet machine's speed / the calibration runs' (1)")
     p.add_argument("--parallel-source", help="where f comes from (stored with it)")
     p.add_argument("--note", action="append", help="a note stored in the file (repeatable)")
+    p.add_argument("--thread-pairs", action="append",
+                   help="results dir of multi-thread twins of calibration runs (bench/thread_pairs.sh): "
+                        "fits parallel.speed (repeatable)")
     p.add_argument("--steps-from", help="also the step counts of a bench/study_time.md session")
     p.add_argument("--steps-session", type=int, default=8, help="that session (8)")
     p.add_argument("--keep-step-counts", action="store_true",
