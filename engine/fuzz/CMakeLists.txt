@@ -12,7 +12,8 @@ add_library(arena_fuzz_readers STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/core/parameters.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/core/swift_parameters.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/sim/run_config.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/../src/io/hdf5_io.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/../src/io/hdf5_io.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../src/io/child_read.cpp)
 target_include_directories(arena_fuzz_readers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../src ${HDF5_INCLUDE_DIRS})
 target_compile_options(arena_fuzz_readers PUBLIC ${ARENA_FUZZ_FLAGS})
 target_link_libraries(arena_fuzz_readers PUBLIC ${HDF5_C_LIBRARIES} yaml-cpp spdlog::spdlog)

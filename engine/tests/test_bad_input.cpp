@@ -92,7 +92,7 @@ struct BadInput {
   std::string extra_yaml;                             // appended to the valid parameter file
   std::string arguments;                              // after `arena run PARAMS`
   std::function<void(const std::string& dir)> spoil;  // edits DIR/ic.hdf5, DIR/params.yml, ...
-  std::string must_mention;
+  std::string must_mention;                           // or any one of A|B|...
   Names names = Names::Params;
   std::string command = "";  // replaces `run PARAMS ARGUMENTS` when set (DIR substituted)
 };
@@ -114,6 +114,13 @@ std::vector<BadInput> catalogue() {
   };
   const auto params = [](const std::string& text) {
     return [text](const std::string& dir) { overwrite_params(dir, text); };
+  };
+  // An IC file kept in engine/fuzz/ (an input that found a bug), as DIR/ic.hdf5.
+  const auto copy_ic = [](const std::string& name) {
+    return [name](const std::string& dir) {
+      fs::copy_file(std::string(ARENA_SOURCE_DIR) + "/engine/fuzz/" + name, dir + "/ic.hdf5",
+                    fs::copy_options::overwrite_existing);
+    };
   };
   const hid_t f64 = H5T_NATIVE_DOUBLE, u64 = H5T_NATIVE_UINT64;
   const std::size_t n = lattice_n;
@@ -257,6 +264,18 @@ std::vector<BadInput> catalogue() {
       {"SmoothingLengthAboveHalfTheBox", "", "", spoil_field("SmoothingLength", 2, 0.4), "SmoothingLength", Names::Ic},
       {"ParticleOutsideAnOpenBox", "", "--set InitialConditions.periodic=false", spoil_field("Coordinates", 0, 1.5),
        "outside the open box", Names::Ic},
+      // Files that crash Debian's libhdf5 1.10.8 itself (found by fuzz_ic_bytes): the IC is read in
+      // a child process (io/child_read.hpp), whose death is reported as bad input. The release
+      // build reads three of them to an ordinary error (HDF5 overruns a buffer silently); the
+      // sanitized build (abort_on_error=1) sees the overrun and the child aborts (signal 6).
+      {"IcCrashesLibhdf5NullMemcpy", "", "", copy_ic("libhdf5_crashes/null_memcpy_in_H5F__accum_read.hdf5"),
+       "the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
+      {"IcCrashesLibhdf5StrdupOverflow", "", "", copy_ic("corpus/fuzz_ic_bytes/libhdf5_strdup_overflow.hdf5"),
+       "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
+      {"IcCrashesLibhdf5HugeLocalHeap", "", "", copy_ic("corpus/fuzz_ic_bytes/libhdf5_huge_local_heap.hdf5"),
+       "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
+      {"IcCrashesLibhdf5HugeMalloc", "", "", copy_ic("corpus/fuzz_ic_bytes/libhdf5_huge_malloc.hdf5"),
+       "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
       // The command line.
       {"ThreadsHuge", "", "--threads 100000", {}, "--threads", Names::Option},
       {"ThreadsZero", "", "--threads 0", {}, "--threads", Names::Option},
@@ -298,7 +317,12 @@ TEST_P(BadInputCatalogue, ExitsOneWithOneLineNamingFileAndFieldAndWritesNothing)
   const auto outcome = run_arena(arguments);
   EXPECT_EQ(outcome.exit_code, 1) << outcome.stderr_text;
   EXPECT_EQ(count_lines(outcome.stderr_text), 1) << outcome.stderr_text;
-  EXPECT_NE(outcome.stderr_text.find(c.must_mention), std::string::npos) << outcome.stderr_text;
+  bool mentioned = false;
+  for (std::size_t from = 0, bar = 0; bar != std::string::npos; from = bar + 1) {
+    bar = c.must_mention.find('|', from);
+    mentioned |= outcome.stderr_text.find(c.must_mention.substr(from, bar - from)) != std::string::npos;
+  }
+  EXPECT_TRUE(mentioned) << "does not mention " << c.must_mention << ": " << outcome.stderr_text;
   if (c.names == Names::Params) {
     const std::string named = c.command.empty() ? dir + "/params.yml" : dir;
     EXPECT_NE(outcome.stderr_text.find(named), std::string::npos) << outcome.stderr_text;

@@ -4,10 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <optional>
+#include <string_view>
+#include <type_traits>
 
 #include "core/errors.hpp"
+#include "io/child_read.hpp"
 #include "io/hdf5_handle.hpp"
 
 namespace arena {
@@ -154,15 +158,69 @@ std::string first_present(hid_t group, std::initializer_list<const char*> names)
   return "";
 }
 
+// The IC as bytes, to cross from the reading child process: a 64-byte header (n, the box, whether
+// periodic), then each array whole, every one 8-byte aligned in the mapped result.
+struct EncodedHeader {
+  std::uint64_t n;
+  double box[3];
+  std::uint64_t periodic;
+  std::uint64_t unused[3];
+};
+static_assert(sizeof(EncodedHeader) == 64 && sizeof(Vec3) == 3 * sizeof(double));
+
+void encode(const InitialConditions& ic, const ByteSink& write) {
+  const std::uint64_t n = ic.x.size();
+  const EncodedHeader header{n, {ic.box.size.x, ic.box.size.y, ic.box.size.z}, ic.box.periodic ? 1u : 0u, {}};
+  write(&header, sizeof header);
+  write(ic.x.data(), n * sizeof(Vec3));
+  write(ic.v.data(), n * sizeof(Vec3));
+  write(ic.m.data(), n * sizeof(double));
+  write(ic.h.data(), n * sizeof(double));
+  write(ic.u.data(), n * sizeof(double));
+  write(ic.id.data(), n * sizeof(std::uint64_t));
+}
+
+InitialConditions decode(std::string_view bytes, const std::string& path) {
+  EncodedHeader header{};
+  if (bytes.size() < sizeof header) throw std::runtime_error(path + ": the IC reading process sent no IC");
+  std::memcpy(&header, bytes.data(), sizeof header);
+  const std::uint64_t per_particle = 2 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(std::uint64_t);
+  if ((bytes.size() - sizeof header) % per_particle != 0 || (bytes.size() - sizeof header) / per_particle != header.n)
+    throw std::runtime_error(path + ": the IC reading process sent " + std::to_string(bytes.size()) + " bytes for " +
+                             std::to_string(header.n) + " particles");
+  InitialConditions ic;
+  ic.box.size = {header.box[0], header.box[1], header.box[2]};
+  ic.box.periodic = header.periodic != 0;
+  const char* at = bytes.data() + sizeof header;
+  const auto array = [&](auto& values) {
+    using T = typename std::decay_t<decltype(values)>::value_type;
+    values.resize(header.n);
+    std::memcpy(values.data(), at, header.n * sizeof(T));
+    at += header.n * sizeof(T);
+  };
+  array(ic.x);
+  array(ic.v);
+  array(ic.m);
+  array(ic.h);
+  array(ic.u);
+  array(ic.id);
+  return ic;
+}
+
 }  // namespace
 
 InitialConditions read_initial_conditions(const std::string& path, bool periodic, std::size_t max_particles) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": initial-condition file not found");
   if (std::filesystem::is_directory(path)) throw InputError(path + ": initial-condition file is a directory");
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as InputError instead
-  Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-  if (file.id < 0) throw InputError(path + ": not an HDF5 file");
-  return read_initial_conditions(file.id, path, periodic, max_particles);
+  // libhdf5 1.10.8 itself crashes on some corrupted files (engine/fuzz/README.md): the read runs in
+  // a child process, which may die instead of arena, and sends the IC back.
+  const auto read = [&](const ByteSink& write) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as InputError instead
+    Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+    if (file.id < 0) throw InputError(path + ": not an HDF5 file");
+    encode(read_initial_conditions(file.id, path, periodic, max_particles), write);
+  };
+  return decode(read_in_child(path, read, hdf5_read_timeout(path)).view(), path);
 }
 
 InitialConditions read_initial_conditions(std::int64_t file_id, const std::string& path, bool periodic,
