@@ -30,7 +30,9 @@ for target in "${targets[@]}"; do
   echo "fuzz.sh: $target ${limit[*]}"
   # A structure-aware input is a few hundred bytes; a file image needs the seeds' size.
   max_len=4096
-  asan=detect_leaks=1
+  # ASan returning freed memory to the OS (madvise) stalled for over 10 s on a loaded machine and
+  # was reported as a timeout; the memory stays with the process instead (-rss_limit_mb bounds it).
+  asan=detect_leaks=1:allocator_release_to_os_interval_ms=-1
   if [ "$target" = fuzz_ic_bytes ]; then
     max_len=16384
     # Corrupted bytes make libhdf5 request absurd sizes (a local heap of 10^13 bytes): NULL above
