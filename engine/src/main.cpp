@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/errors.hpp"
+#include "core/parameter_registry.hpp"
 #include "core/swift_parameters.hpp"
 #include "core/version.hpp"
 #include "restart/restart_file.hpp"
@@ -66,6 +67,9 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", quiet, "Only errors");
 
   auto* list = app.add_subcommand("list", "List the schemes and kernels this binary runs");
+  auto* params = app.add_subcommand("params", "List every parameter key the engine reads (docs/parameters.md)");
+  bool markdown = false;
+  params->add_flag("--markdown", markdown, "As the Markdown table of docs/parameters.md");
 
   try {
     app.parse(argc, argv);
@@ -84,6 +88,17 @@ int main(int argc, char** argv) {
     for (const auto& s : arena::known_schemes()) std::cout << "  " << s.name << "  " << s.description << "\n";
     std::cout << "kernels:\n";
     for (const auto& k : arena::known_kernels()) std::cout << "  " << k << "\n";
+    return 0;
+  }
+
+  if (*params) {  // the key table the parameter reader validates against (core/parameter_registry.hpp)
+    if (markdown) {
+      std::cout << arena::parameters_markdown();
+    } else {
+      for (const auto& p : arena::parameter_registry())
+        std::cout << p.key() << "\t" << arena::type_name(p.type) << "\t"
+                  << (p.required() ? "(required)" : std::string(p.default_text)) << "\n";
+    }
     return 0;
   }
 

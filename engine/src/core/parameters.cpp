@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/errors.hpp"
+#include "core/parameter_registry.hpp"
 #include "core/swift_parameters.hpp"
 
 namespace arena {
@@ -66,6 +69,29 @@ void check_keys(const YAML::Node& map, const std::string& origin, const std::str
                             : ""));
     seen.emplace(name, entry.first);
   }
+}
+
+// Every key a getter reads is listed in core/parameter_registry.cpp with this type, requiredness and
+// default (the table docs/parameters.md prints): a read the table does not match is a bug of the
+// engine, not of the input, so it is a logic_error (exit 1 naming the key), caught by any test run.
+void check_registered(const std::string& key, ParameterType type, bool required, const std::string& default_text,
+                      const double* default_number = nullptr) {
+  const ParameterSpec* spec = find_parameter(key);
+  const std::string where = " (core/parameter_registry.cpp)";
+  if (!spec)
+    throw std::logic_error("the engine reads parameter " + key + ", which the key table does not list" + where);
+  if (spec->type != type)
+    throw std::logic_error("parameter " + key + " is read as " + std::string(type_name(type)) + ", listed as " +
+                           std::string(type_name(spec->type)) + where);
+  if (spec->required() != required)
+    throw std::logic_error("parameter " + key + " is read as " + (required ? "required" : "optional") +
+                           ", listed otherwise" + where);
+  if (required || spec->computed) return;
+  const std::string listed(spec->default_text);
+  const bool same = default_number ? std::strtod(listed.c_str(), nullptr) == *default_number : listed == default_text;
+  if (!same)
+    throw std::logic_error("parameter " + key + " has the default " + default_text + " in the code, " + listed +
+                           " in the key table" + where);
 }
 
 // A parameter file is small text; a device, a directory or a huge file is a wrong path.
@@ -158,6 +184,11 @@ void ParameterFile::type_error(const std::string& key, const std::string& expect
 }
 
 double ParameterFile::get_double(const std::string& key, double default_value) {
+  check_registered(key, ParameterType::number, false, format_double(default_value), &default_value);
+  return read_double(key, default_value);
+}
+
+double ParameterFile::read_double(const std::string& key, double default_value) {
   const auto node = find(key);
   double value = default_value;
   if (node) {
@@ -174,11 +205,13 @@ double ParameterFile::get_double(const std::string& key, double default_value) {
 }
 
 double ParameterFile::require_double(const std::string& key) {
+  check_registered(key, ParameterType::number, true, "");
   if (!find(key)) throw InputError(path_ + ": missing required key " + key);
-  return get_double(key, 0.0);
+  return read_double(key, 0.0);
 }
 
 long ParameterFile::get_int(const std::string& key, long default_value) {
+  check_registered(key, ParameterType::integer, false, std::to_string(default_value));
   const auto node = find(key);
   long value = default_value;
   if (node) {
@@ -194,6 +227,7 @@ long ParameterFile::get_int(const std::string& key, long default_value) {
 }
 
 bool ParameterFile::get_bool(const std::string& key, bool default_value) {
+  check_registered(key, ParameterType::boolean, false, default_value ? "true" : "false");
   const auto node = find(key);
   bool value = default_value;
   if (node) {
@@ -216,6 +250,11 @@ bool ParameterFile::get_bool(const std::string& key, bool default_value) {
 }
 
 std::string ParameterFile::get_string(const std::string& key, const std::string& default_value) {
+  check_registered(key, ParameterType::string, false, default_value);
+  return read_string(key, default_value);
+}
+
+std::string ParameterFile::read_string(const std::string& key, const std::string& default_value) {
   const auto node = find(key);
   std::string value = default_value;
   if (node) {
@@ -227,11 +266,15 @@ std::string ParameterFile::get_string(const std::string& key, const std::string&
 }
 
 std::string ParameterFile::require_string(const std::string& key) {
+  check_registered(key, ParameterType::string, true, "");
   if (!find(key)) throw InputError(path_ + ": missing required key " + key);
-  return get_string(key, "");
+  return read_string(key, "");
 }
 
 std::vector<double> ParameterFile::get_double_list(const std::string& key, const std::vector<double>& default_value) {
+  std::string listed = "[";
+  for (std::size_t i = 0; i < default_value.size(); ++i) listed += (i ? ", " : "") + format_double(default_value[i]);
+  check_registered(key, ParameterType::number_list, false, listed + "]");
   const auto node = find(key);
   std::vector<double> value = default_value;
   if (node) {
