@@ -94,6 +94,14 @@ void check_registered(const std::string& key, ParameterType type, bool required,
                            " in the key table" + where);
 }
 
+// True while require_double / require_string read through get_double / get_string: the key was
+// checked as required, and the getter must not check it again as optional.
+thread_local bool required_read = false;
+struct RequiredRead {
+  RequiredRead() { required_read = true; }
+  ~RequiredRead() { required_read = false; }
+};
+
 // A parameter file is small text; a device, a directory or a huge file is a wrong path.
 constexpr std::uintmax_t max_parameter_file_bytes = 16u << 20;
 
@@ -184,11 +192,7 @@ void ParameterFile::type_error(const std::string& key, const std::string& expect
 }
 
 double ParameterFile::get_double(const std::string& key, double default_value) {
-  check_registered(key, ParameterType::number, false, format_double(default_value), &default_value);
-  return read_double(key, default_value);
-}
-
-double ParameterFile::read_double(const std::string& key, double default_value) {
+  if (!required_read) check_registered(key, ParameterType::number, false, format_double(default_value), &default_value);
   const auto node = find(key);
   double value = default_value;
   if (node) {
@@ -207,7 +211,8 @@ double ParameterFile::read_double(const std::string& key, double default_value) 
 double ParameterFile::require_double(const std::string& key) {
   check_registered(key, ParameterType::number, true, "");
   if (!find(key)) throw InputError(path_ + ": missing required key " + key);
-  return read_double(key, 0.0);
+  const RequiredRead checked;
+  return get_double(key, 0.0);
 }
 
 long ParameterFile::get_int(const std::string& key, long default_value) {
@@ -250,11 +255,7 @@ bool ParameterFile::get_bool(const std::string& key, bool default_value) {
 }
 
 std::string ParameterFile::get_string(const std::string& key, const std::string& default_value) {
-  check_registered(key, ParameterType::string, false, default_value);
-  return read_string(key, default_value);
-}
-
-std::string ParameterFile::read_string(const std::string& key, const std::string& default_value) {
+  if (!required_read) check_registered(key, ParameterType::string, false, default_value);
   const auto node = find(key);
   std::string value = default_value;
   if (node) {
@@ -268,7 +269,8 @@ std::string ParameterFile::read_string(const std::string& key, const std::string
 std::string ParameterFile::require_string(const std::string& key) {
   check_registered(key, ParameterType::string, true, "");
   if (!find(key)) throw InputError(path_ + ": missing required key " + key);
-  return read_string(key, "");
+  const RequiredRead checked;
+  return get_string(key, "");
 }
 
 std::vector<double> ParameterFile::get_double_list(const std::string& key, const std::vector<double>& default_value) {

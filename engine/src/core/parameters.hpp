@@ -1,7 +1,6 @@
 #pragma once
 // Typed access to a YAML parameter file with SWIFT-like sections ("Section.key"). Every key read
-// must be in the engine's key table (core/parameter_registry.hpp) with the getter's type and default;
-// it is recorded with its resolved value, so that snapshots carry the full parameter set, and keys in
+// is recorded with its resolved value, so that snapshots carry the full parameter set, and keys in
 // the file that nobody read are reported as unknown.
 #include <yaml-cpp/yaml.h>
 
@@ -42,9 +41,6 @@ class ParameterFile {
 
  private:
   std::optional<YAML::Node> find(const std::string& key) const;
-  // The getters without the key-table check (core/parameter_registry.hpp).
-  double read_double(const std::string& key, double default_value);
-  std::string read_string(const std::string& key, const std::string& default_value);
   // The read key nearest to a mistyped one ("" if none is close): "did you mean ...?".
   std::string nearest_known(const std::string& key) const;
   [[noreturn]] void type_error(const std::string& key, const std::string& expected) const;
