@@ -47,10 +47,10 @@ inline void write_ic(const std::string& path, const std::function<void(SnapshotD
   data.box = ic.box;
   data.ids = ic.id;
   auto scalar = [&](const std::string& name, const std::vector<double>& values) {
-    data.fields.push_back({name, "", {}, 1, values});
+    data.fields.push_back({name, "", {}, 1, values, {}});
   };
   auto vector = [&](const std::string& name, const std::vector<Vec3>& values) {
-    SnapshotData::Field field{name, "", {}, 3, {}};
+    SnapshotData::Field field{name, "", {}, 3, {}, {}};
     for (const auto& v : values) field.values.insert(field.values.end(), {v.x, v.y, v.z});
     data.fields.push_back(field);
   };

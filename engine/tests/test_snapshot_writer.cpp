@@ -36,7 +36,7 @@ SnapshotData sample(std::size_t n) {
   d.parameters["Scheme.name"] = "pu";
   for (std::size_t i = 0; i < n; ++i) d.ids.push_back(i + 1);
   const auto add = [&](const std::string& name, UnitExponents u, int c, auto value) {
-    SnapshotData::Field f{name, name + " of the particles", u, c, {}};
+    SnapshotData::Field f{name, name + " of the particles", u, c, {}, {}};
     for (std::size_t i = 0; i < n * c; ++i) f.values.push_back(value(i));
     d.fields.push_back(f);
   };

@@ -37,10 +37,11 @@ SnapshotData snapshot_data(const std::vector<typename S::Part>& parts, double t,
   const std::size_t n = parts.size();
   data.ids.resize(n);
   for (std::size_t i = 0; i < n; ++i) data.ids[i] = parts[i].id;
-  auto add = [&](const OutputField<Part>& field) {
-    SnapshotData::Field out{field.name, field.description, field.units, field.components, {}};
-    out.values.resize(n * field.components);
-    for (std::size_t i = 0; i < n; ++i) field.get(parts[i], &out.values[i * field.components]);
+  auto add = [&](const OutputField<Part>& field) {  // made as the writer reaches it (the particles outlive it)
+    SnapshotData::Field out{field.name, field.description, field.units, field.components, {}, {}};
+    out.fill = [&parts, get = field.get, c = field.components](double* values) {
+      for (std::size_t i = 0; i < parts.size(); ++i) get(parts[i], values + i * c);
+    };
     data.fields.push_back(std::move(out));
   };
   add({"Coordinates", "Co-moving positions of the particles", units::length, 3,

@@ -171,8 +171,11 @@ void write_header(hid_t file, hid_t gcpl, const SnapshotData& data) {
   write_array(header.id, "MassTable", H5T_NATIVE_DOUBLE, mass_table, n_types);
   double initial_mass_table[n_types] = {};  // SWIFT: the mean particle mass of each type
   for (const auto& field : data.fields)
-    if (field.name == "Masses" && n > 0)
-      initial_mass_table[0] = std::accumulate(field.values.begin(), field.values.end(), 0.0) / n;
+    if (field.name == "Masses" && n > 0) {
+      std::vector<double> scratch;
+      const double* masses = field.data(n, scratch);
+      initial_mass_table[0] = std::accumulate(masses, masses + n, 0.0) / n;
+    }
   write_array(header.id, "InitialMassTable", H5T_NATIVE_DOUBLE, initial_mass_table, n_types);
   const unsigned entropy_flags[n_types] = {};
   write_array(header.id, "Flag_Entropy_ICs", H5T_NATIVE_UINT, entropy_flags, n_types);
@@ -271,9 +274,10 @@ void write_particles(hid_t file, hid_t gcpl, const SnapshotData& data) {
   };
   write("ParticleIDs", H5T_NATIVE_ULLONG, H5T_NATIVE_UINT64, data.ids.data(), 1, units::none,
         "Unique IDs of the particles");
+  std::vector<double> scratch;
   for (const auto& field : data.fields)
-    write(field.name, stored_type(field.name), H5T_NATIVE_DOUBLE, field.values.data(), field.components, field.units,
-          field.description);
+    write(field.name, stored_type(field.name), H5T_NATIVE_DOUBLE, field.data(n, scratch), field.components,
+          field.units, field.description);
 }
 
 }  // namespace

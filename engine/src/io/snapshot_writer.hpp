@@ -2,6 +2,7 @@
 // HDF5 snapshots in SWIFT's layout (docs/formats.md), so that they open in swiftsimio and SWIFT
 // users' h5py scripts, and run again here as initial conditions.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -24,7 +25,18 @@ struct SnapshotData {
     std::string name, description;
     UnitExponents units;
     int components;
-    std::vector<double> values;  // n x components
+    std::vector<double> values;  // n x components; or, when empty, made by `fill`
+    // Writes the n x components values into its argument: the writer then holds one field's
+    // values at a time, not every field's (a snapshot of N particles would otherwise hold about
+    // 20 doubles per particle at once, at the peak of the run's memory).
+    std::function<void(double*)> fill;
+    // The values as the writer reads them: `values`, or `fill` made into `scratch`.
+    const double* data(std::size_t n, std::vector<double>& scratch) const {
+      if (!fill) return values.data();
+      scratch.resize(n * components);
+      fill(scratch.data());
+      return scratch.data();
+    }
   };
   std::vector<Field> fields;
 };

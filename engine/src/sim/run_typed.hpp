@@ -33,7 +33,7 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
     simulation.run();
     return;
   }
-  const auto ic = read_initial_conditions(config.ic_file, config.periodic);
+  auto ic = read_initial_conditions(config.ic_file, config.periodic);
   for (std::size_t i = 0; i < ic.x.size(); ++i) {
     const double H = K::gamma * ic.h[i] * config.smoothing_length_scaling;
     if (ic.box.periodic && H >= 0.5 * std::min({ic.box.size.x, ic.box.size.y, ic.box.size.z}))
@@ -42,6 +42,7 @@ void run_typed(ParameterFile& file, const RunConfig& config) {
   }
   prepare_output_directory(config);  // after every input check: bad input writes nothing
   Simulation<S, K> simulation(config, params, ic, file.resolved());
+  ic = InitialConditions{};  // its arrays (80 bytes a particle) are in the particles now
   simulation.run();
 }
 
