@@ -4,7 +4,8 @@
 # the same niceness; prints every run, then per row the median walls, their ratio new/old, and
 # whether steps and L1 agree.
 #   OLD=/path/old/arena NEW=/path/new/arena bash bench/compare.sh [row ...]
-#   WORK=dir (ICs reused), ROUNDS=3, T_SCALE=1, THREADS=2 as in bench/rows.sh
+#   WORK=dir (ICs reused), ROUNDS=3, T_SCALE=1, THREADS=2 as in bench/rows.sh; METRIC=wall (or cpu:
+#   user + system seconds, for a machine too loaded for walls to mean anything)
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 : "${OLD:?OLD=path of the reference arena binary}" "${NEW:=$top/build/bin/arena}"
@@ -23,11 +24,13 @@ for row in "${rows[@]}"; do
   done
 done
 /usr/bin/python3 - "$log" <<'PY'
-import statistics, sys
+import os, statistics, sys
 runs = {}
 for line in open(sys.argv[1]):
-    which, rnd, row, wall, steps, trees, ups, bpp, *l1 = line.split()
-    runs.setdefault(row, {}).setdefault(which, []).append((float(wall), int(steps), float(bpp), " ".join(l1)))
+    which, rnd, row, wall, cpu, steps, trees, ups, bpp, *l1 = line.split()
+    t = float(cpu if os.environ.get("METRIC", "wall") == "cpu" else wall)
+    runs.setdefault(row, {}).setdefault(which, []).append((t, int(steps), float(bpp), " ".join(l1)))
+print(f"{os.environ.get('METRIC', 'wall')} seconds, medians of {len(next(iter(runs.values()))['old'])} rounds")
 print(f"{'row':<13} {'old_s':>8} {'new_s':>8} {'new/old':>8} {'steps o/n':>11} {'B/part o/n':>12}  L1 same")
 for row, d in runs.items():
     o, n = d["old"], d["new"]

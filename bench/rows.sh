@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Benchmark (run on demand, never a test): the arena side of issue 19's table, one run per row, on
 # the arena's own lattice ICs (jittered by 1e-3 dx) at the table's N, Wendland C2, 2 threads.
-# Prints per row: wall seconds, steps, tree rebuilds, particle updates per wall second, peak RSS per
-# particle and the row's L1 (analysis score: Sedov density, Sod/Gresho as in the study).
+# Prints per row: wall seconds, CPU seconds (user + system: what a loaded machine changes least),
+# steps, tree rebuilds, particle updates per wall second, peak RSS per particle and the row's L1
+# (analysis score: Sedov density, Sod/Gresho as in the study).
 #   bash bench/rows.sh [row ...]        rows: sedov32-du sedov32-apu sedov32-mfm sedov64-du
 #                                              sod16-du sod16-apu gresho32-du gresho32-apu
 #   ARENA=path/to/arena   binary to time (default build/bin/arena); THREADS=2
@@ -48,7 +49,7 @@ ic() {
   echo "$test $n"
 }
 
-printf '%-13s %8s %6s %5s %12s %9s %10s\n' row wall_s steps trees updates/s B/part L1
+printf '%-13s %8s %8s %6s %5s %12s %9s %10s\n' row wall_s cpu_s steps trees updates/s B/part L1
 for row in "${rows[@]}"; do
   read -r test n < <(ic "$row")
   yml="$work/$row.yml"
@@ -63,20 +64,21 @@ PY
     yml="$work/${row}_short.yml"
   fi
   rm -rf "$work/out_$row"
-  $WRAP "$arena" run "$yml" --threads "$THREADS" --quiet
+  /usr/bin/time -f "%U %S" -o "$work/cpu_$row" $WRAP "$arena" run "$yml" --threads "$THREADS" --quiet
   out="$work/out_$row"
   snap=$(ls "$out"/*_0*.hdf5 | sort | tail -1)
   $PY -m analysis score --test "$test" --snapshot "$snap" --summary "$out/run_summary.json" --out "$out/score.json" >/dev/null 2>&1 || true
-  $PY - "$out" "$row" <<'PY'
+  $PY - "$out" "$row" "$work/cpu_$row" <<'PY'
 import json, os, sys
-out, row = sys.argv[1:]
+out, row, cpu_file = sys.argv[1:]
+cpu = sum(float(x) for x in open(cpu_file).read().split()[-2:])
 s = json.load(open(f"{out}/run_summary.json"))
 l1 = "-"
 if os.path.exists(f"{out}/score.json"):  # every region's L1 (the first is the table's)
     l1 = " ".join(f"{k}={v:.4g}" for k, v in json.load(open(f"{out}/score.json"))["l1"].items())
 rss = s["peak_memory_mb"] * 1024 * 1024  # ru_maxrss
 n = s["num_particles"]
-print(f"{row:<13} {s['wall_seconds']:8.2f} {s['steps']:6d} {s.get('tree_rebuilds', 0):5d} "
+print(f"{row:<13} {s['wall_seconds']:8.2f} {cpu:8.2f} {s['steps']:6d} {s.get('tree_rebuilds', 0):5d} "
       f"{s['particle_updates'] / s['wall_seconds']:12.3e} {rss / n:9.0f} {l1}")
 PY
 done
