@@ -178,4 +178,42 @@ TYPED_TEST(SchemeTest, LimiterWakesNeighboursOfAHotParticleAtTimeZero) {
   };
   EXPECT_LE(largest_contrast(true), 2);
   EXPECT_GT(largest_contrast(false), 4) << "the IC must need the limiter";
+// Lazy drift (docs/physics.md 3.7) drifts only the leaves the active particles reach, once over
+// several steps where the eager drift goes step by step: the answers must agree to rounding, with
+// the same steps. A blast in a cold jittered lattice keeps most particles inactive, and its front
+// sweeps into leaves that were stale for many steps (what a missed partner would show).
+TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
+  using S = TypeParam;
+  auto ic = test::lattice(16, 1.0, 1e-4, 0.05, 3);
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.1) ic.u[i] = 10.0;
+  std::vector<std::vector<typename S::Part>> runs;
+  std::vector<std::uint64_t> steps, updates;
+  for (bool lazy : {true, false}) {
+    auto config = test::config_for("lazy_drift", 0.03);
+    config.lazy_drift = lazy;
+    Simulation<S, Wendland> sim(
+        config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
+    sim.initialise();
+    while (!sim.finished()) sim.step();
+    steps.push_back(sim.summary().steps);
+    updates.push_back(sim.summary().particle_updates);
+    auto parts = sim.particles();
+    std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    runs.push_back(std::move(parts));
+  }
+  ASSERT_EQ(steps[0], steps[1]);
+  ASSERT_EQ(updates[0], updates[1]);
+  // Few particles active per step on average: the scene exercises stale leaves.
+  EXPECT_LT(updates[0], steps[0] * runs[0].size() / 4);
+  double v_scale = 0;
+  for (const auto& p : runs[1]) v_scale = std::max(v_scale, norm(p.v));
+  ASSERT_GT(v_scale, 0.5) << "the blast must have moved the gas";
+  for (std::size_t i = 0; i < runs[0].size(); ++i) {
+    const auto &lazy = runs[0][i], &eager = runs[1][i];
+    ASSERT_LT(norm(ic.box.nearest(lazy.x - eager.x)), 1e-9) << "particle " << lazy.id;
+    ASSERT_LT(norm(lazy.v - eager.v), 1e-7 * v_scale) << "particle " << lazy.id;
+    ASSERT_NEAR(lazy.rho, eager.rho, 1e-7 * eager.rho) << "particle " << lazy.id;
+    ASSERT_NEAR(lazy.h, eager.h, 1e-7 * eager.h) << "particle " << lazy.id;
+  }
 }

@@ -71,6 +71,8 @@ const std::vector<ParameterSpec>& parameter_registry() {
        "neighbour bins differ by at most 2 (docs/physics.md 3.5; off for Gresho and Evrard in the study)"},
       {"TimeIntegration", "global_timestep", T::boolean, "false",
        "every particle on the smallest step (tests, comparisons)"},
+      {"TimeIntegration", "lazy_drift", T::boolean, "true",
+       "drift only the tree leaves a step reaches (docs/physics.md 3.7); false drifts every particle every step"},
 
       {"InitialConditions", "file_name", T::string, "", "HDF5 IC in SWIFT's layout (docs/formats.md)"},
       {"InitialConditions", "periodic", T::boolean, "true",

@@ -36,6 +36,10 @@ class Statistics {
 
   // After a step: a row when `force`d or due, and the conservation bounds (every step when any
   // is set, as they need the totals; else at the rows). Throws NumericalError on a drift.
+  // Whether record() at t reads every particle (a row, or the drift bounds between rows).
+  bool reads_all(double t, bool force) const {
+    return force || (delta_time_ > 0 && t >= next_time_) || (have_initial_ && conservation_checked());
+  }
   void record(const std::vector<Part>& parts, std::uint64_t step, double t, std::size_t active, bool force) {
     const bool row = force || (delta_time_ > 0 && t >= next_time_);
     if (!row) {  // between rows, only the drift bounds need the totals

@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -20,6 +21,7 @@
 #include "hydro/h_solver.hpp"
 #include "kernels/kernels.hpp"
 #include "neighbours/neighbour_lists.hpp"
+#include "neighbours/permute.hpp"
 #include "neighbours/tree.hpp"
 #include "restart/restart_file.hpp"
 #include "time/timeline.hpp"
@@ -56,57 +58,128 @@ class NeighbourSearch {
   // Sorts the particles into Morton order and builds the tree over them.
   void rebuild(std::vector<Part>& parts, RunSummary& summary) {
     const auto start = omp_get_wtime();
-    std::vector<Vec3> x(parts.size());
-    for (std::size_t i = 0; i < parts.size(); ++i) x[i] = parts[i].x;
-    const auto order = NeighbourTree::morton_order(x, box_);
-    std::vector<Part> sorted(parts.size());
-    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = parts[order[k]];
-    parts.swap(sorted);
-    x_at_build_.resize(parts.size());
+    const auto n = static_cast<std::int64_t>(parts.size());
     positions_.resize(parts.size());
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) positions_[i] = parts[i].x;
+    // In place: a sorted copy would be a fresh N-particle array per rebuild (zeroed and
+    // page-faulted: most of a rebuild's time at 64^3) and a second copy of every particle at the
+    // peak of memory.
+    permute_in_place(parts, NeighbourTree::morton_order(positions_, box_));
+    x_at_build_.resize(parts.size());
     supports_.resize(parts.size());
-    for (std::size_t i = 0; i < parts.size(); ++i) {
+    std::vector<double> h(parts.size());
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
       x_at_build_[i] = positions_[i] = parts[i].x;
       supports_[i] = K::gamma * parts[i].h;
+      h[i] = parts[i].h;
     }
-    std::vector<double> h(parts.size());
-    for (std::size_t i = 0; i < parts.size(); ++i) h[i] = parts[i].h;
     std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
     rebuild_distance2_ = std::pow(0.25 * h[h.size() / 2], 2);
     tree_.build(positions_, supports_, box_);
     index_leaves();
+    leaf_tick_.assign(tree_.nodes().size(), now_);
+    current_leaves_ = tree_.leaves();
+    all_current_ = true;
     needs_rebuild_ = false;
     lists_valid_ = false;  // particle indices changed
     ++summary.tree_rebuilds;
     summary.phases["tree"] += omp_get_wtime() - start;
   }
 
-  // Refit every step; rebuild the Morton order only when particles moved far from the build.
-  // Returns whether it rebuilt (the particles' order changed).
-  bool update(std::vector<Part>& parts, RunSummary& summary) {
-    if (needs_rebuild_) {
-      rebuild(parts, summary);
-      return true;
-    }
-    const auto start = omp_get_wtime();
-    refit(parts);
-    summary.phases["tree"] += omp_get_wtime() - start;
-    return false;
-  }
+  // Whether particles moved far enough from the last build to need a new Morton order (the
+  // caller drifts every leaf, then rebuilds).
+  bool needs_rebuild() const { return needs_rebuild_; }
+  // Whether a step with `active_count` active particles may build the Verlet lists
+  // (choose_source), which reads every particle. (Lists built earlier serve a later step whatever
+  // its drift: stale partners are skipped like stale leaves.)
+  bool may_build_lists(std::size_t active_count) const { return 4 * active_count >= positions_.size(); }
 
   // Before the force loop (h and the bins stay fixed until it ends) the same pass also fills the
-  // partners' dense state, so that screening a partner does not touch its particle.
+  // partners' dense state, so that screening a partner does not touch its particle. Only the
+  // current leaves (lazy drift) are refitted: the others' particles are neither drifted nor read.
   void refit(const std::vector<Part>& parts, bool before_force_loop = false) {
     if (before_force_loop) partners_.resize(parts.size());
-    for (std::size_t i = 0; i < parts.size(); ++i) {
+    auto refit_particle = [&](std::size_t i) {
       const Part& p = parts[i];
       positions_[i] = tree_position(parts, i);
       supports_[i] = K::gamma * p.h;
       if (before_force_loop) partners_[i] = {arena::end_of_step(p), 1.0 / p.h, p.time_bin};
+    };
+    if (all_current_) {
+      for (std::size_t i = 0; i < parts.size(); ++i) refit_particle(i);
+      tree_.refit(positions_, supports_);
+      return;
     }
-    tree_.refit(positions_, supports_);
+    const auto n = static_cast<std::int64_t>(current_leaves_.size());
+#pragma omp parallel for schedule(static) if (n > 256)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const TreeNode& leaf = tree_.nodes()[current_leaves_[k]];
+      for (auto i = leaf.begin; i < leaf.end; ++i) refit_particle(i);
+    }
+    tree_.refit_leaves(current_leaves_, positions_, supports_);
   }
 
+  // ---- lazy drift (docs/physics.md 3.7) ----------------------------------------------------------
+  // Each leaf's particles are drifted to its own tick. A step drifts the leaves its loops can
+  // reach (touched_leaves) and the loops skip the others, which are provably out of every
+  // active particle's reach. Snapshots, statistics rows, gravity, list builds and tree rebuilds
+  // drift every leaf first.
+  IntegerTime now() const { return now_; }
+  IntegerTime leaf_tick(std::int32_t leaf) const { return leaf_tick_[leaf]; }
+  bool all_current() const { return all_current_; }
+  // A new step at tick `now`: no leaf is current until drifted to it.
+  void start_step(IntegerTime now) {
+    now_ = now;
+    current_leaves_.clear();
+    all_current_ = false;
+  }
+  // The leaves now drifted to this step's tick (by the caller), then refitted.
+  void drifted_to_now(const std::vector<std::int32_t>& leaves, const std::vector<Part>& parts) {
+    for (const auto leaf : leaves) leaf_tick_[leaf] = now_;
+    current_leaves_.insert(current_leaves_.end(), leaves.begin(), leaves.end());
+    all_current_ = current_leaves_.size() == tree_.leaves().size();
+    refit(parts);
+  }
+  // Every leaf, drifted to `ti` by the caller (a snapshot tick or this step's).
+  void all_drifted_to(IntegerTime ti, const std::vector<Part>& parts) {
+    std::fill(leaf_tick_.begin(), leaf_tick_.end(), ti);
+    all_current_ = true;
+    refit(parts);
+    if (ti == now_)
+      current_leaves_ = tree_.leaves();
+    else  // a snapshot's tick, before the next step starts
+      current_leaves_.clear(), all_current_ = false;
+  }
+
+  // The stale leaves (not at this step's tick) that hold a particle within the reach of an active
+  // leaf's particles: within search_margin x their H (the density loop's first gather), or within
+  // the particle's own H (the symmetric force partners). Positions and H are bounded from each
+  // leaf's last fit: a leaf's particles moved at most leaf_speed x the time since (v_full changes
+  // only in kicks, which refresh leaf_speed), and H grew at most by h_growth (the time step bounds
+  // dh/dt, docs/physics.md 3.1).
+  template <class Duration>
+  std::vector<std::int32_t> touched_leaves(const std::vector<std::int32_t>& active_leaves,
+                                           const std::vector<double>& leaf_speed, Duration&& duration,
+                                           double h_growth) {
+    const auto& nodes = tree_.nodes();
+    slack_.assign(nodes.size(), 0.0);
+    for (const auto leaf : tree_.leaves())
+      if (leaf_tick_[leaf] != now_) slack_[leaf] = leaf_speed[leaf] * duration(now_ - leaf_tick_[leaf]);
+    for (auto index = static_cast<std::int64_t>(nodes.size()) - 1; index >= 0; --index)
+      for (std::int32_t c = 0; c < nodes[index].num_children; ++c)
+        slack_[index] = std::max(slack_[index], slack_[nodes[index].first_child + c]);
+    covered_.assign(nodes.size(), 0.0);
+    for (const auto leaf : active_leaves) covered_[leaf] = search_margin * h_growth * nodes[leaf].H_max;
+    return stale_within(active_leaves, h_growth);
+  }
+  // After an incomplete gather (DensityLoop::run): the stale leaves within twice the reach
+  // covered so far around each of `leaves`.
+  std::vector<std::int32_t> widen_reach(const std::vector<std::int32_t>& leaves, double h_growth) {
+    for (const auto leaf : leaves) covered_[leaf] *= 2;
+    return stale_within(leaves, h_growth);
+  }
   // ---- drift ----------------------------------------------------------------------------------
   // Whether a particle now at x moved far enough from the last build to need a new Morton order.
   bool moved_far(std::size_t i, const Vec3& x) const {
@@ -128,8 +201,9 @@ class NeighbourSearch {
     bool valid = lists_valid_;
     if (valid) {
 #pragma omp parallel for schedule(static) reduction(&& : valid)
-      for (std::size_t i = 0; i < positions_.size(); ++i)
-        valid = valid && lists_.covers(static_cast<std::uint32_t>(i), margin * supports_[i], list_drift_);
+      for (std::size_t i = 0; i < positions_.size(); ++i)  // a stale particle is nobody's partner
+        valid = valid && (stale(static_cast<std::uint32_t>(i)) ||
+                          lists_.covers(static_cast<std::uint32_t>(i), margin * supports_[i], list_drift_));
     }
     lists_in_use_ = valid;
     if (valid || 4 * active_count < positions_.size()) return;
@@ -156,6 +230,7 @@ class NeighbourSearch {
       H_max = std::max(H_max, supports_[i]);
     }
     tree_.walk(lo, hi, margin * H_max, kind, hits);
+    drop_stale(hits);
     return node;
   }
 
@@ -171,14 +246,17 @@ class NeighbourSearch {
 
   // All j != i within `radius` of particle i, in tree-walk order. `leaf_hits` is the walk of
   // i's leaf (nullptr when the h solve asks beyond it): i's list serves if it covers the radius,
-  // else the leaf's walk, else a walk for i alone into `own_hits`.
-  void gather(std::uint32_t i, double radius, const std::vector<LeafHit>* leaf_hits, std::vector<LeafHit>& own_hits,
+  // else the leaf's walk, else a walk for i alone into `own_hits`. Returns false when the radius
+  // reaches beyond what this step drifted (the caller widens the reach and gathers again).
+  bool gather(std::uint32_t i, double radius, const std::vector<LeafHit>* leaf_hits, std::vector<LeafHit>& own_hits,
               NeighbourList& list) const {
     list.clear();
     const bool from_list = lists_in_use_ && lists_.covers(i, radius, list_drift_);
     const auto* hits = leaf_hits ? leaf_hits : &own_hits;
+    bool complete = true;
     if (!from_list && (lists_in_use_ || !leaf_hits)) {
       tree_.walk(positions_[i], positions_[i], radius, WalkKind::gather, own_hits);
+      complete = !drop_stale(own_hits) || radius <= covered_[leaf_of_[i]];
       hits = &own_hits;
     }
     // Room for every candidate first, then a local count: the entries are written without a
@@ -191,7 +269,8 @@ class NeighbourSearch {
     NeighbourEntry* out = list.room(bound);
     std::size_t n = 0;
     const double radius2 = radius * radius;
-    for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, [&](std::uint32_t j, const Vec3& dx) {
+    const bool skipped = for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, [&](std::uint32_t j,
+                                                                                               const Vec3& dx) {
       const double r2 = norm2(dx);
       NeighbourEntry& e = out[n];
       e.j = j;
@@ -200,6 +279,7 @@ class NeighbourSearch {
       n += r2 < radius2 ? 1 : 0;
     });
     list.keep(n);
+    return complete && (!skipped || radius <= covered_[leaf_of_[i]]);
   }
 
   // ---- force partners -------------------------------------------------------------------------
@@ -287,6 +367,7 @@ class NeighbourSearch {
           H_max = std::max(H_max, supports_[group[k]]);
         }
         tree_.walk(lo, hi, H_max, WalkKind::gather, hits);
+        drop_stale(hits);
         for (std::size_t k = run_begin[g]; k < run_begin[g + 1]; ++k) {
           const std::uint32_t i = group[k];
           const Vec3& xi = positions_[i];
@@ -309,18 +390,27 @@ class NeighbourSearch {
   // interrupted run's tree exactly (the lists are rebuilt when next needed, which changes no sum).
   void save(RestartWriter& out) const {
     out.put_vector(x_at_build_);
-    out.put(rebuild_distance2_), out.put(needs_rebuild_);
+    out.put_vector(leaf_tick_);
+    out.put(rebuild_distance2_), out.put(needs_rebuild_), out.put(now_);
   }
   void restore(RestartReader& in, const std::vector<Part>& parts) {
     x_at_build_ = in.get_vector<Vec3>();
-    rebuild_distance2_ = in.get<double>(), needs_rebuild_ = in.get<bool>();
+    const auto ticks = in.get_vector<IntegerTime>();
+    rebuild_distance2_ = in.get<double>(), needs_rebuild_ = in.get<bool>(), now_ = in.get<IntegerTime>();
     if (x_at_build_.size() != parts.size()) throw InputError(in.origin() + ": particle count differs from the tree's");
     positions_ = x_at_build_;
     supports_.resize(parts.size());
     for (std::size_t i = 0; i < parts.size(); ++i) supports_[i] = K::gamma * parts[i].h;
     tree_.build(positions_, supports_, box_);
+    all_current_ = true;
     refit(parts);
     index_leaves();
+    if (ticks.size() != tree_.nodes().size()) throw InputError(in.origin() + ": node count differs from the tree's");
+    leaf_tick_ = ticks;
+    current_leaves_.clear();
+    for (const auto leaf : tree_.leaves())
+      if (leaf_tick_[leaf] == now_) current_leaves_.push_back(leaf);
+    all_current_ = current_leaves_.size() == tree_.leaves().size();
   }
 
  private:
@@ -329,6 +419,41 @@ class NeighbourSearch {
     Vec3 dx;
     double r2;
   };
+
+  // Drops the stale leaves from a walk's hits; returns whether it dropped any.
+  bool drop_stale(std::vector<LeafHit>& hits) const {
+    if (all_current_) return false;
+    const auto before = hits.size();
+    std::erase_if(hits, [&](const LeafHit& hit) { return leaf_tick_[leaf_of_[hit.begin]] != now_; });
+    return hits.size() != before;
+  }
+
+  // The stale leaves with a particle within covered_[leaf] of a particle of one of `leaves`, or
+  // within its own grown H of one (symmetric), in tree order; positions widened by slack_.
+  std::vector<std::int32_t> stale_within(const std::vector<std::int32_t>& leaves, double h_growth) const {
+    const auto& nodes = tree_.nodes();
+    std::vector<std::uint8_t> mark(nodes.size(), 0);
+    const auto n = static_cast<std::int64_t>(leaves.size());
+#pragma omp parallel if (n > 64)
+    {
+      std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 16)
+      for (std::int64_t k = 0; k < n; ++k) {
+        const TreeNode& node = nodes[leaves[k]];
+        const double s = slack_[leaves[k]];
+        tree_.walk(node.lo - Vec3{s, s, s}, node.hi + Vec3{s, s, s}, covered_[leaves[k]], WalkKind::symmetric, hits,
+                   h_growth, slack_);
+        for (const auto& hit : hits) {
+          const auto leaf = leaf_of_[hit.begin];
+          if (leaf_tick_[leaf] != now_) std::atomic_ref<std::uint8_t>(mark[leaf]).store(1, std::memory_order_relaxed);
+        }
+      }
+    }
+    std::vector<std::int32_t> stale;
+    for (const auto leaf : tree_.leaves())
+      if (mark[leaf]) stale.push_back(leaf);
+    return stale;
+  }
 
   // Per particle its leaf: after every tree build.
   void index_leaves() {
@@ -363,14 +488,22 @@ class NeighbourSearch {
 
   // Calls f(j, dx) for every candidate partner j != i: i's list (from_list), else the particles
   // of the hit leaves within `reach` of i (symmetric: within max(reach, leaf H)). Both orders
-  // are the tree-walk order, so the sums do not depend on the source.
+  // are the tree-walk order, so the sums do not depend on the source. Returns whether it skipped
+  // stale list partners (the hits hold current leaves only).
   template <class F>
-  void for_each_candidate(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits,
+  bool for_each_candidate(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits,
                           bool from_list, F&& f) const {
     const Vec3 xi = positions_[i];
     if (from_list) {
-      for (const auto j : lists_.of(i)) f(j, box_.nearest(xi - positions_[j]));
-      return;
+      bool skipped = false;
+      for (const auto j : lists_.of(i)) {
+        if (stale(j)) {
+          skipped = true;
+          continue;
+        }
+        f(j, box_.nearest(xi - positions_[j]));
+      }
+      return skipped;
     }
     for (const auto& hit : hits) {
       const double R = kind == WalkKind::symmetric ? std::max(reach, hit.H_max) : reach;
@@ -378,7 +511,10 @@ class NeighbourSearch {
       for (auto j = hit.begin; j < hit.end; ++j)
         if (j != i) f(j, separation(xi, positions_[j], hit));
     }
+    return false;
   }
+
+  bool stale(std::uint32_t i) const { return !all_current_ && leaf_tick_[leaf_of_[i]] != now_; }
 
   Box box_;
   double list_scale_;
@@ -391,6 +527,12 @@ class NeighbourSearch {
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   NeighbourLists lists_;
+  std::vector<IntegerTime> leaf_tick_;     // per node: the tick its (leaf's) particles are drifted to
+  std::vector<std::int32_t> current_leaves_;  // the leaves at now_
+  std::vector<double> slack_;                 // per node: bound on its particles' moves since its fit
+  std::vector<double> covered_;               // per active leaf: the reach touched_leaves drifted
+  IntegerTime now_ = 0;
+  bool all_current_ = true;
   double list_drift_ = 0;      // bound on any particle's displacement since the lists' build
   bool lists_valid_ = false;   // built for the current tree order
   bool lists_in_use_ = false;  // this loop's candidates come from the lists

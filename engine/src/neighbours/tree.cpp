@@ -51,12 +51,19 @@ std::uint64_t morton_key(const Vec3& p, const Frame& f) {
   return key;
 }
 
+std::vector<std::uint64_t> morton_keys(std::span<const Vec3> x, const Frame& frame) {
+  std::vector<std::uint64_t> keys(x.size());
+  const auto n = static_cast<std::int64_t>(x.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) keys[i] = morton_key(x[i], frame);
+  return keys;
+}
+
 }  // namespace
 
 std::vector<std::uint32_t> NeighbourTree::morton_order(std::span<const Vec3> x, const Box& box) {
   const Frame frame = key_frame(x, box);
-  std::vector<std::uint64_t> keys(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) keys[i] = morton_key(x[i], frame);
+  const auto keys = morton_keys(x, frame);
   std::vector<std::uint32_t> order(x.size());
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
@@ -66,8 +73,7 @@ std::vector<std::uint32_t> NeighbourTree::morton_order(std::span<const Vec3> x, 
 void NeighbourTree::build(std::span<const Vec3> x, std::span<const double> H, const Box& box) {
   box_ = box;
   const Frame frame = key_frame(x, box);
-  std::vector<std::uint64_t> keys(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) keys[i] = morton_key(x[i], frame);
+  const auto keys = morton_keys(x, frame);
   nodes_.clear();
   leaves_.clear();
   nodes_.reserve(2 * x.size() / leaf_capacity + 16);
@@ -115,35 +121,52 @@ void NeighbourTree::refit(std::span<const Vec3> x, std::span<const double> H) {
 
 void NeighbourTree::refit_node(std::int32_t index, std::span<const Vec3> x, std::span<const double> H) {
   TreeNode& node = nodes_[index];
+  if (node.first_child < 0) return fit_leaf(node, x, H);
+  for (std::int32_t c = 0; c < node.num_children; ++c) refit_node(node.first_child + c, x, H);
+  fit_inner(nodes_[index]);
+}
+
+void NeighbourTree::fit_leaf(TreeNode& node, std::span<const Vec3> x, std::span<const double> H) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
   double H_max = 0;
-  if (node.first_child < 0) {
-    for (std::uint32_t i = node.begin; i < node.end; ++i) {
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], x[i][a]);
-        hi[a] = std::max(hi[a], x[i][a]);
-      }
-      H_max = std::max(H_max, H[i]);
+  for (std::uint32_t i = node.begin; i < node.end; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], x[i][a]);
+      hi[a] = std::max(hi[a], x[i][a]);
     }
-  } else {
-    for (std::int32_t c = 0; c < node.num_children; ++c) {
-      refit_node(node.first_child + c, x, H);
-      const TreeNode& child = nodes_[node.first_child + c];
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], child.lo[a]);
-        hi[a] = std::max(hi[a], child.hi[a]);
-      }
-      H_max = std::max(H_max, child.H_max);
-    }
+    H_max = std::max(H_max, H[i]);
   }
-  nodes_[index].lo = lo;
-  nodes_[index].hi = hi;
-  nodes_[index].H_max = H_max;
+  node.lo = lo, node.hi = hi, node.H_max = H_max;
+}
+
+void NeighbourTree::fit_inner(TreeNode& node) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
+  double H_max = 0;
+  for (std::int32_t c = 0; c < node.num_children; ++c) {
+    const TreeNode& child = nodes_[node.first_child + c];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], child.lo[a]);
+      hi[a] = std::max(hi[a], child.hi[a]);
+    }
+    H_max = std::max(H_max, child.H_max);
+  }
+  node.lo = lo, node.hi = hi, node.H_max = H_max;
+}
+
+void NeighbourTree::refit_leaves(std::span<const std::int32_t> leaves, std::span<const Vec3> x,
+                                 std::span<const double> H) {
+  const auto n = static_cast<std::int64_t>(leaves.size());
+#pragma omp parallel for schedule(static) if (n > 256)
+  for (std::int64_t k = 0; k < n; ++k) fit_leaf(nodes_[leaves[k]], x, H);
+  // Children follow their parent in nodes_ (build_node), so one backward pass refits bottom-up.
+  for (auto index = static_cast<std::int64_t>(nodes_.size()) - 1; index >= 0; --index)
+    if (nodes_[index].first_child >= 0) fit_inner(nodes_[index]);
 }
 
 void NeighbourTree::walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind, std::vector<LeafHit>& out,
-                         double H_scale) const {
+                         double H_scale, std::span<const double> slack) const {
   out.clear();
   if (nodes_.empty()) return;
   Vec3 centre, half;
@@ -155,8 +178,10 @@ void NeighbourTree::walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
-    const TreeNode& node = nodes_[stack[--top]];
-    const double reach = kind == WalkKind::symmetric ? std::max(radius, H_scale * node.H_max) : radius;
+    const std::int32_t index = stack[--top];
+    const TreeNode& node = nodes_[index];
+    const double widen = slack.empty() ? 0.0 : slack[index];
+    const double reach = (kind == WalkKind::symmetric ? std::max(radius, H_scale * node.H_max) : radius) + widen;
     double dist2 = 0;
     Vec3 shift;
     double overlap = 0;  // how close the pair of boxes comes to half a period

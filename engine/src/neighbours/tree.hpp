@@ -59,8 +59,14 @@ class NeighbourTree {
 
   // Leaves that may hold partners of any particle in [lo, hi] with support up to `radius`:
   // gather asks dist < radius, symmetric asks dist < max(radius, H_scale * node H_max).
+  // `slack` (per node, or empty) widens each node's box by that distance: a bound on how far its
+  // particles may have moved since it was fitted (the lazy drift's search for what a step touches).
   void walk(const Vec3& lo, const Vec3& hi, double radius, WalkKind kind, std::vector<LeafHit>& out,
-            double H_scale = 1.0) const;
+            double H_scale = 1.0, std::span<const double> slack = {}) const;
+
+  // Refits only `leaves` from the current positions and supports, then every inner node from its
+  // children (boxes of the other leaves are kept as they were).
+  void refit_leaves(std::span<const std::int32_t> leaves, std::span<const Vec3> x, std::span<const double> H);
 
   const std::vector<TreeNode>& nodes() const { return nodes_; }
   const std::vector<std::int32_t>& leaves() const { return leaves_; }
@@ -69,6 +75,8 @@ class NeighbourTree {
  private:
   void build_node(std::int32_t index, int level, std::span<const std::uint64_t> keys);
   void refit_node(std::int32_t index, std::span<const Vec3> x, std::span<const double> H);
+  void fit_leaf(TreeNode& leaf, std::span<const Vec3> x, std::span<const double> H);
+  void fit_inner(TreeNode& node);
 
   Box box_;
   std::vector<TreeNode> nodes_;

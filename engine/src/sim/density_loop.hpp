@@ -28,55 +28,75 @@ class DensityLoop {
   using Part = typename S::Part;
   using Search = NeighbourSearch<Part, K>;
 
-  // h and the density sums of the active particles; throws NumericalError when a solve does not
-  // converge. The caller has chosen the neighbour source for margin 1.
-  void run(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper, const HSolverParams& solver,
-           RunSummary& summary) {
+  // h and the density sums of the active particles (or of `only`, in order); throws
+  // NumericalError when a solve does not converge. The caller has chosen the neighbour source for
+  // margin 1. Returns the particles whose solve reached beyond the leaves drifted for this step
+  // (lazy drift): their h is left as it was, for the caller to drift more and run them again.
+  std::vector<std::uint32_t> run(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
+                                 const HSolverParams& solver, RunSummary& summary,
+                                 const std::vector<std::uint32_t>* only = nullptr) {
     const auto start = omp_get_wtime();
     std::atomic<std::uint64_t> failed_id{0};
     std::uint64_t pairs = 0, iterations = 0;
-    if constexpr (S::has_gradient_loop) kept_.resize(parts.size());
+    if constexpr (S::has_gradient_loop)
+      if (!only) kept_.resize(parts.size());
     const auto& leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
+    std::vector<std::uint32_t> again;
+    const std::size_t units = only ? only->size() : leaves.size();
 #pragma omp parallel reduction(+ : pairs, iterations)
     {
       std::vector<LeafHit> hits, own_hits;
       NeighbourList list;
-      if constexpr (S::has_gradient_loop) kept_.clear_thread();
+      std::vector<std::uint32_t> mine;
+      if constexpr (S::has_gradient_loop)
+        if (!only) kept_.clear_thread();
+      // One particle's solve; false when its gathers reached beyond what is drifted.
+      auto solve = [&](std::uint32_t i, const std::vector<LeafHit>* leaf_hits) {
+        Part& p = parts[i];
+        double gathered = search.first_gather_radius(i);
+        bool complete = search.gather(i, gathered, leaf_hits, own_hits, list);
+        auto ensure_radius = [&](double H) {
+          if (H <= gathered) return;
+          gathered = Search::search_margin * H;
+          complete = search.gather(i, gathered, nullptr, own_hits, list) && complete;
+        };
+        const auto result = solve_smoothing_length<K>(p.h, list, solver, ensure_radius);
+        if (!complete) return false;
+        if (!result.converged) failed_id = p.id;
+        iterations += result.iterations;
+        p.h = result.h;
+        pairs += accumulate_density(parts, p, list, {result.n, result.dn_dh, result.at_h_max, result.density_h});
+        // GIZMO (docs/physics.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
+        // again with n multiplied by w_corr (w_corr is 1 at the first solve: reset at every kick).
+        if constexpr (requires { S::reduce_w_corr(p); })
+          while (S::reduce_w_corr(p)) {
+            const auto again_result =
+                solve_smoothing_length<K>(p.h, list, solver, ensure_radius, S::smoothing_length_correction(p));
+            if (!again_result.converged) failed_id = p.id;
+            iterations += again_result.iterations;
+            p.h = again_result.h;
+            pairs += accumulate_density(parts, p, list,
+                                        {again_result.n, again_result.dn_dh, again_result.at_h_max, again_result.density_h});
+          }
+        if constexpr (S::has_gradient_loop) kept_.keep(i, list);
+        return true;
+      };
 #pragma omp for schedule(dynamic, 1)
-      for (std::size_t l = 0; l < leaves.size(); ++l) {
-        const TreeNode& node =
-            search.walk_leaf(nodes[leaves[l]], parts, stepper.now(), WalkKind::gather, Search::search_margin, hits);
-        for (auto i = node.begin; i < node.end; ++i) {
-          Part& p = parts[i];
-          if (!stepper.is_active(p)) continue;
-          double gathered = search.first_gather_radius(i);
-          search.gather(i, gathered, &hits, own_hits, list);
-          auto ensure_radius = [&](double H) {
-            if (H <= gathered) return;
-            gathered = Search::search_margin * H;
-            search.gather(i, gathered, nullptr, own_hits, list);
-          };
-          const auto result = solve_smoothing_length<K>(p.h, list, solver, ensure_radius);
-          if (!result.converged) failed_id = p.id;
-          iterations += result.iterations;
-          p.h = result.h;
-          pairs += accumulate_density(parts, p, list, {result.n, result.dn_dh, result.at_h_max, result.density_h});
-          // GIZMO (docs/physics.md 2.5): while cond(E) > 100 and w_corr > 0.5, w_corr *= 0.9 and solve
-          // again with n multiplied by w_corr (w_corr is 1 at the first solve: reset at every kick).
-          if constexpr (requires { S::reduce_w_corr(p); })
-            while (S::reduce_w_corr(p)) {
-              const auto again =
-                  solve_smoothing_length<K>(p.h, list, solver, ensure_radius, S::smoothing_length_correction(p));
-              if (!again.converged) failed_id = p.id;
-              iterations += again.iterations;
-              p.h = again.h;
-              pairs += accumulate_density(parts, p, list, {again.n, again.dn_dh, again.at_h_max, again.density_h});
-            }
-          if constexpr (S::has_gradient_loop) kept_.keep(i, list);
+      for (std::size_t u = 0; u < units; ++u) {
+        if (only) {
+          if (!solve((*only)[u], nullptr)) mine.push_back((*only)[u]);
+          continue;
         }
+        const TreeNode& node =
+            search.walk_leaf(nodes[leaves[u]], parts, stepper.now(), WalkKind::gather, Search::search_margin, hits);
+        for (auto i = node.begin; i < node.end; ++i)
+          if (stepper.is_active(parts[i]) && !solve(i, &hits)) mine.push_back(i);
       }
+#pragma omp critical
+      again.insert(again.end(), mine.begin(), mine.end());
     }
+    std::sort(again.begin(), again.end());  // threads found them in no fixed order
     if (failed_id)
       throw NumericalError("h solver: particle " + std::to_string(failed_id.load()) + " did not converge in " +
                            std::to_string(solver.max_iterations) +
@@ -84,6 +104,7 @@ class DensityLoop {
     summary.density_pairs += pairs;
     summary.h_iterations += iterations;
     summary.phases["density"] += omp_get_wtime() - start;
+    return again;
   }
 
   // The gradient sums of the active particles over the neighbours the density loop kept (after

@@ -28,6 +28,7 @@ RunConfig read_run_config(ParameterFile& file) {
   c.dt_max = file.get_double("TimeIntegration.dt_max", c.dt_max);
   c.timestep_limiter = file.get_bool("TimeIntegration.timestep_limiter", true);
   c.global_timestep = file.get_bool("TimeIntegration.global_timestep", false);
+  c.lazy_drift = file.get_bool("TimeIntegration.lazy_drift", true);
 
   c.ic_file = file.resolve_path(file.require_string("InitialConditions.file_name"));
   c.periodic = file.get_bool("InitialConditions.periodic", true);

@@ -24,6 +24,7 @@ struct RunConfig {
   double dt_min = 1e-10, dt_max = 1e-2;
   bool timestep_limiter = true;
   bool global_timestep = false;  // every particle on the smallest step (for tests and comparisons)
+  bool lazy_drift = true;        // drift only the leaves a step reaches (docs/physics.md 3.7)
 
   std::string ic_file;
   bool periodic = true;

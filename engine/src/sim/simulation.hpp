@@ -3,7 +3,7 @@
 // end. It owns the particles and runs the KDK step of docs/physics.md 3.2 through its parts, each
 // of which owns its state and saves it in restart files:
 //   neighbours/neighbour_search.hpp  tree upkeep, lists or walks, gather, partner screening
-//   time/stepper.hpp                 the integer timeline, bins, limiter, kicks and drift
+//   time/stepper.hpp                 the integer timeline, bins, limiter, kicks and (lazy) drift
 //   sim/density_loop.hpp             density, h and gradient loops
 //   sim/force_loop.hpp               the force loop (symmetric for GIZMO)
 //   gravity/gravity_stage.hpp        self-gravity, when enabled
@@ -125,6 +125,7 @@ class Simulation {
   // The t = 0 evaluation of docs/physics.md 3.2: everyone in bin 0, densities, forces, first steps.
   void initialise() {
     stepper_.advance_to(0);
+    search_.start_step(0);
     rebuild_tree();
     collect_active();
     density_stage();
@@ -140,16 +141,20 @@ class Simulation {
   void step() {
     const IntegerTime ti_next = stepper_.next_sync_time(search_.tree());
     write_due_outputs(ti_next);
-    drift_all(ti_next);
+    // Any particle moved at most max_speed x dt in this step, drifted yet or not (the lists' skin).
+    search_.drifted(stepper_.max_speed() * stepper_.timeline().duration(ti_next - stepper_.now()), false);
     stepper_.advance_to(ti_next);
-    if (search_.update(parts_, summary_)) stepper_.index_leaves(search_.tree(), parts_);
+    search_.start_step(ti_next);
     collect_active();
     density_stage();
     force_stage();
     finish_step();
     ++summary_.steps;
     record_statistics(finished());
-    if (finished()) write_snapshot(config_.time_end);
+    if (finished()) {
+      drift_all(ti_next);
+      write_snapshot(config_.time_end);
+    }
     log_progress();
   }
 
@@ -224,9 +229,17 @@ class Simulation {
     stepper_.index_leaves(search_.tree(), parts_);
   }
 
-  // The active particles, and a copy of them: the state the step starts from.
+  // The active particles, the leaves this step reaches drifted, and a copy of the active
+  // particles: the state the step starts from.
   void collect_active() {
-    summary_.particle_updates += stepper_.collect_active(search_.tree(), parts_);
+    stepper_.collect_active(search_.tree(), parts_);
+    drift_for_step();
+    if (search_.needs_rebuild()) {  // particles moved far from the tree's build: a new Morton order
+      drift_all(stepper_.now());
+      rebuild_tree();
+      stepper_.collect_active(search_.tree(), parts_);
+    }
+    summary_.particle_updates += stepper_.active_count();
     const auto start = omp_get_wtime();
     last_good_.remember(parts_, stepper_.active());
     phase("health") += omp_get_wtime() - start;
@@ -234,7 +247,14 @@ class Simulation {
 
   void density_stage() {
     search_.choose_source(1.0, stepper_.active_count(), summary_);
-    density_.run(parts_, search_, stepper_, config_.h_solver, summary_);
+    auto again = density_.run(parts_, search_, stepper_, config_.h_solver, summary_);
+    while (!again.empty()) {  // h solves that reached beyond the leaves drifted for this step
+      std::vector<std::int32_t> leaves;
+      for (const auto i : again)
+        if (leaves.empty() || leaves.back() != search_.leaf_of(i)) leaves.push_back(search_.leaf_of(i));
+      drift_now(search_.widen_reach(leaves, stepper_.h_growth()));
+      again = density_.run(parts_, search_, stepper_, config_.h_solver, summary_, &again);
+    }
   }
 
   void force_stage() {
@@ -264,16 +284,41 @@ class Simulation {
     phase("kick_drift") += omp_get_wtime() - start;
   }
 
-  void drift_all(IntegerTime ti) {
-    if (ti == stepper_.drifted_to()) return;
+  // ---- the drift (docs/physics.md 3.7) ------------------------------------------------------------
+  // SPH schemes drift lazily: a step drifts only the leaves within reach of its active particles.
+  // GIZMO predicts P from the energy and its rate over the last drift interval alone, which is not
+  // additive in dt, so it drifts every particle every step; so do runs with self-gravity (every
+  // particle is a source) and steps that may build the Verlet lists (a build reads all).
+  static constexpr bool lazy_drift = !ForceLoop<S, K>::symmetric;
+
+  void drift_for_step() {
+    if (!lazy_drift || !config_.lazy_drift || gravity_ || search_.may_build_lists(stepper_.active_count()))
+      return drift_all(stepper_.now());
     const auto start = omp_get_wtime();
-    const auto drift = stepper_.drift(parts_, ti, search_.box(),
-                                      [this](std::size_t i, const Vec3& x) { return search_.moved_far(i, x); });
-    search_.drifted(drift.max_displacement, drift.moved_far);
+    drift_now(search_.touched_leaves(
+        stepper_.active_leaves(), stepper_.leaf_speed(),
+        [this](IntegerTime ticks) { return stepper_.timeline().duration(ticks); }, stepper_.h_growth()));
+    phase("kick_drift") += omp_get_wtime() - start;
+  }
+
+  // The stale `leaves` drifted to this step's tick.
+  void drift_now(const std::vector<std::int32_t>& leaves) {
+    const bool moved = stepper_.drift_leaves(parts_, leaves, stepper_.now(), search_);
+    search_.drifted(0, moved);
+    search_.drifted_to_now(leaves, parts_);
+  }
+
+  void drift_all(IntegerTime ti) {
+    if (ti == search_.now() && search_.all_current()) return;
+    const auto start = omp_get_wtime();
+    const bool moved = stepper_.drift_leaves(parts_, search_.tree().leaves(), ti, search_);
+    search_.drifted(0, moved);
+    search_.all_drifted_to(ti, parts_);
     phase("kick_drift") += omp_get_wtime() - start;
   }
 
   void record_statistics(bool force) {
+    if (statistics_.reads_all(time(), force)) drift_all(stepper_.now());
     statistics_.record(parts_, summary_.steps, time(), stepper_.active_count(), force);
   }
 
@@ -304,6 +349,7 @@ class Simulation {
   // <base>_failed.hdf5: the state as the failed check saw it; <base>_last_good.hdf5: the state the
   // failing step started from (every check passed), drifted to the time of the failure.
   void write_failure_snapshots() {
+    drift_all(stepper_.now());
     const std::string base = config_.output_dir + "/" + config_.snapshot_basename;
     write_snapshot_file(base + "_failed.hdf5", time());
     last_good_.restore_into(parts_);

@@ -1,7 +1,8 @@
 #pragma once
-// Stepper<S, K>: the individual time steps of docs/physics.md 3.1-3.5. It owns the integer
-// timeline (now, and the time the particles are drifted to), each leaf's smallest bin, and who is
-// active; it kicks, drifts, chooses the next bins and applies the limiter. The particles and the
+// Stepper<S, K>: the individual time steps of docs/physics.md 3.1-3.7. It owns the integer
+// timeline, each leaf's smallest bin and largest speed, and who is active; it kicks, drifts
+// (the leaves it is given, from each leaf's own tick), chooses the next bins and applies the
+// limiter. The particles and the
 // tree are the caller's.
 #include <omp.h>
 
@@ -37,7 +38,6 @@ class Stepper {
   IntegerTime now() const { return ti_current_; }
   double time() const { return timeline_.time(ti_current_); }
   bool finished() const { return ti_current_ >= max_ticks; }
-  IntegerTime drifted_to() const { return ti_drift_; }
 
   bool is_active(const Part& p) const { return arena::end_of_step(p) == ti_current_; }
   // The active leaves, and the active particles in leaf order (collect_active).
@@ -48,7 +48,9 @@ class Stepper {
   // Per leaf its smallest time bin: after every tree build.
   void index_leaves(const NeighbourTree& tree, const std::vector<Part>& parts) {
     leaf_min_bin_.assign(tree.nodes().size(), 0);
+    leaf_speed_.assign(tree.nodes().size(), 0.0);
     for (const auto leaf : tree.leaves()) update_leaf_min_bin(tree, parts, leaf);
+    update_max_speed(tree);
   }
 
   // The next time any particle ends its step: the next multiple of the smallest step of a leaf.
@@ -78,31 +80,39 @@ class Stepper {
     return active_count_;
   }
 
-  // Drifts every particle to tick ti. For the tree's upkeep, `moved_far(i, x)` says whether
-  // particle i now at x moved far from the tree's build; returns whether any did and the largest
-  // displacement.
-  struct Drift {
-    bool moved_far = false;
-    double max_displacement = 0;
-  };
-  template <class MovedFar>
-  Drift drift(std::vector<Part>& parts, IntegerTime ti, const Box& box, MovedFar&& moved_far) {
-    if (ti == ti_drift_) return {};
-    const double dt = timeline_.duration(ti - ti_drift_);
+  // Drifts the particles of `leaves` from their leaf's tick (search.leaf_tick) to tick ti; the
+  // caller then tells the search. Returns whether any particle moved far from the tree's build
+  // (search.moved_far), which asks for a new Morton order.
+  template <class Search>
+  bool drift_leaves(std::vector<Part>& parts, const std::vector<std::int32_t>& leaves, IntegerTime ti,
+                    const Search& search) {
+    const auto& nodes = search.tree().nodes();
+    const Box& box = search.box();
     bool moved = false;
-    double speed2 = 0;
-#pragma omp parallel for schedule(static) reduction(|| : moved) reduction(max : speed2)
-    for (std::size_t i = 0; i < parts.size(); ++i) {
-      Part& p = parts[i];
-      p.x += p.v_full * dt;
-      S::drift(p, dt);
-      box.wrap(p.x);
-      moved = moved || moved_far(i, p.x);
-      speed2 = std::max(speed2, norm2(p.v_full));
+    const auto n = static_cast<std::int64_t>(leaves.size());
+#pragma omp parallel for schedule(static) reduction(|| : moved) if (n > 64)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const auto leaf = leaves[k];
+      const IntegerTime from = search.leaf_tick(leaf);
+      if (from == ti) continue;
+      const double dt = timeline_.duration(ti - from);
+      for (auto i = nodes[leaf].begin; i < nodes[leaf].end; ++i) {
+        Part& p = parts[i];
+        p.x += p.v_full * dt;
+        S::drift(p, dt);
+        box.wrap(p.x);
+        moved = moved || search.moved_far(i, p.x);
+      }
     }
-    ti_drift_ = ti;
-    return {moved, std::sqrt(speed2) * dt};
+    return moved;
   }
+  // The largest |v_full| of any particle, and per leaf (node index): what bounds a stale leaf's
+  // motion (v_full changes only in kicks, after which the kicked particles' leaves are updated).
+  double max_speed() const { return max_speed_; }
+  const std::vector<double>& leaf_speed() const { return leaf_speed_; }
+  // How much a particle's H can grow within one of its steps: the step bounds |dh/dt| dt by
+  // ln(max volume change) / 3 (candidate_timestep), the drift multiplies h by about exp of it.
+  double h_growth() const { return std::exp(1.1 * log_volume_change_ / 3.0); }  // 10 % spare: h in dh/dt moves
 
   // Kick2 closes the step now ending for the active particles, then their predicted values
   // restart from the kicked ones.
@@ -163,14 +173,15 @@ class Stepper {
       for (const auto leaf : active_leaves_) update_leaf_min_bin(tree, parts, leaf);
       for (const auto i : woken) update_leaf_min_bin(tree, parts, search.leaf_of(i));
     }
+    update_max_speed(tree);
   }
 
   // ---- restart --------------------------------------------------------------------------------
   void save(RestartWriter& out) const {
-    out.put(ti_current_), out.put(ti_drift_), out.put<std::uint64_t>(active_count_);
+    out.put(ti_current_), out.put<std::uint64_t>(active_count_);
   }
   void restore(RestartReader& in) {
-    ti_current_ = in.get<IntegerTime>(), ti_drift_ = in.get<IntegerTime>();
+    ti_current_ = in.get<IntegerTime>();
     active_count_ = in.get<std::uint64_t>();
   }
 
@@ -181,9 +192,17 @@ class Stepper {
 
   void update_leaf_min_bin(const NeighbourTree& tree, const std::vector<Part>& parts, std::int32_t leaf) {
     TimeBin min_bin = max_time_bin;
-    for (auto i = tree.nodes()[leaf].begin; i < tree.nodes()[leaf].end; ++i)
+    double speed2 = 0;
+    for (auto i = tree.nodes()[leaf].begin; i < tree.nodes()[leaf].end; ++i) {
       min_bin = std::min(min_bin, parts[i].time_bin);
+      speed2 = std::max(speed2, norm2(parts[i].v_full));
+    }
     leaf_min_bin_[leaf] = min_bin;
+    leaf_speed_[leaf] = std::sqrt(speed2);
+  }
+  void update_max_speed(const NeighbourTree& tree) {
+    max_speed_ = 0;
+    for (const auto leaf : tree.leaves()) max_speed_ = std::max(max_speed_, leaf_speed_[leaf]);
   }
 
   template <class Gravity>
@@ -274,7 +293,9 @@ class Stepper {
   RunConfig config_;
   Timeline timeline_;
   double log_volume_change_;
-  IntegerTime ti_current_ = 0, ti_drift_ = 0;
+  IntegerTime ti_current_ = 0;
+  double max_speed_ = 0;
+  std::vector<double> leaf_speed_;  // per node index; meaningful for leaves
   std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
   std::vector<std::int32_t> active_leaves_;
   std::vector<std::uint32_t> active_;
