@@ -178,6 +178,8 @@ TYPED_TEST(SchemeTest, LimiterWakesNeighboursOfAHotParticleAtTimeZero) {
   };
   EXPECT_LE(largest_contrast(true), 2);
   EXPECT_GT(largest_contrast(false), 4) << "the IC must need the limiter";
+}
+
 // Lazy drift (docs/physics.md 3.7) drifts only the leaves the active particles reach, once over
 // several steps where the eager drift goes step by step: the answers must agree to rounding, with
 // the same steps. A blast in a cold jittered lattice keeps most particles inactive, and its front
