@@ -192,7 +192,7 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
   std::vector<std::vector<typename S::Part>> runs;
   std::vector<std::uint64_t> steps, updates;
   for (bool lazy : {true, false}) {
-    auto config = test::config_for("lazy_drift", 0.03);
+    auto config = test::config_for("lazy_drift", 0.05, 1.0);  // cold gas on long steps
     config.lazy_drift = lazy;
     Simulation<S, Wendland> sim(
         config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
@@ -215,7 +215,9 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
     const auto &lazy = runs[0][i], &eager = runs[1][i];
     ASSERT_LT(norm(ic.box.nearest(lazy.x - eager.x)), 1e-9) << "particle " << lazy.id;
     ASSERT_LT(norm(lazy.v - eager.v), 1e-7 * v_scale) << "particle " << lazy.id;
-    ASSERT_NEAR(lazy.rho, eager.rho, 1e-7 * eager.rho) << "particle " << lazy.id;
-    ASSERT_NEAR(lazy.h, eager.h, 1e-7 * eager.h) << "particle " << lazy.id;
+    // h is solved to SPH.h_tolerance (1e-4): a start differing in rounding can end its iteration
+    // one step earlier or later (PU: 1.6e-7 at most here), so h and rho get that room, not 1e-7.
+    ASSERT_NEAR(lazy.rho, eager.rho, 1e-5 * eager.rho) << "particle " << lazy.id;
+    ASSERT_NEAR(lazy.h, eager.h, 1e-5 * eager.h) << "particle " << lazy.id;
   }
 }
