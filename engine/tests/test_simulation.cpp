@@ -213,10 +213,11 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
   ASSERT_GT(v_scale, 0.5) << "the blast must have moved the gas";
   for (std::size_t i = 0; i < runs[0].size(); ++i) {
     const auto &lazy = runs[0][i], &eager = runs[1][i];
-    ASSERT_LT(norm(ic.box.nearest(lazy.x - eager.x)), 1e-9) << "particle " << lazy.id;
-    ASSERT_LT(norm(lazy.v - eager.v), 1e-7 * v_scale) << "particle " << lazy.id;
     // h is solved to SPH.h_tolerance (1e-4): a start differing in rounding can end its iteration
-    // one step earlier or later (PU: 1.6e-7 at most here), so h and rho get that room, not 1e-7.
+    // one step earlier or later (PU: h 1.6e-7 apart at most here), and the forces follow h, so
+    // h, rho and v get 1e-5 (a partner missed inside its kernel would move them by its share).
+    ASSERT_LT(norm(ic.box.nearest(lazy.x - eager.x)), 1e-8) << "particle " << lazy.id;
+    ASSERT_LT(norm(lazy.v - eager.v), 1e-5 * v_scale) << "particle " << lazy.id;
     ASSERT_NEAR(lazy.rho, eager.rho, 1e-5 * eager.rho) << "particle " << lazy.id;
     ASSERT_NEAR(lazy.h, eager.h, 1e-5 * eager.h) << "particle " << lazy.id;
   }

@@ -276,8 +276,8 @@ void write_particles(hid_t file, hid_t gcpl, const SnapshotData& data) {
         "Unique IDs of the particles");
   std::vector<double> scratch;
   for (const auto& field : data.fields)
-    write(field.name, stored_type(field.name), H5T_NATIVE_DOUBLE, field.data(n, scratch), field.components,
-          field.units, field.description);
+    write(field.name, stored_type(field.name), H5T_NATIVE_DOUBLE, field.data(n, scratch), field.components, field.units,
+          field.description);
 }
 
 }  // namespace

@@ -269,15 +269,15 @@ class NeighbourSearch {
     NeighbourEntry* out = list.room(bound);
     std::size_t n = 0;
     const double radius2 = radius * radius;
-    const bool skipped = for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, [&](std::uint32_t j,
-                                                                                               const Vec3& dx) {
-      const double r2 = norm2(dx);
-      NeighbourEntry& e = out[n];
-      e.j = j;
-      e.dx = dx;
-      e.r = std::sqrt(r2);
-      n += r2 < radius2 ? 1 : 0;
-    });
+    const bool skipped =
+        for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, [&](std::uint32_t j, const Vec3& dx) {
+          const double r2 = norm2(dx);
+          NeighbourEntry& e = out[n];
+          e.j = j;
+          e.dx = dx;
+          e.r = std::sqrt(r2);
+          n += r2 < radius2 ? 1 : 0;
+        });
     list.keep(n);
     return complete && (!skipped || radius <= covered_[leaf_of_[i]]);
   }
@@ -527,7 +527,7 @@ class NeighbourSearch {
   double rebuild_distance2_ = 0;
   bool needs_rebuild_ = true;
   NeighbourLists lists_;
-  std::vector<IntegerTime> leaf_tick_;     // per node: the tick its (leaf's) particles are drifted to
+  std::vector<IntegerTime> leaf_tick_;        // per node: the tick its (leaf's) particles are drifted to
   std::vector<std::int32_t> current_leaves_;  // the leaves at now_
   std::vector<double> slack_;                 // per node: bound on its particles' moves since its fit
   std::vector<double> covered_;               // per active leaf: the reach touched_leaves drifted

@@ -76,8 +76,8 @@ class DensityLoop {
             if (!again_result.converged) failed_id = p.id;
             iterations += again_result.iterations;
             p.h = again_result.h;
-            pairs += accumulate_density(parts, p, list,
-                                        {again_result.n, again_result.dn_dh, again_result.at_h_max, again_result.density_h});
+            pairs += accumulate_density(
+                parts, p, list, {again_result.n, again_result.dn_dh, again_result.at_h_max, again_result.density_h});
           }
         if constexpr (S::has_gradient_loop) kept_.keep(i, list);
         return true;

@@ -177,9 +177,7 @@ class Stepper {
   }
 
   // ---- restart --------------------------------------------------------------------------------
-  void save(RestartWriter& out) const {
-    out.put(ti_current_), out.put<std::uint64_t>(active_count_);
-  }
+  void save(RestartWriter& out) const { out.put(ti_current_), out.put<std::uint64_t>(active_count_); }
   void restore(RestartReader& in) {
     ti_current_ = in.get<IntegerTime>();
     active_count_ = in.get<std::uint64_t>();
@@ -295,7 +293,7 @@ class Stepper {
   double log_volume_change_;
   IntegerTime ti_current_ = 0;
   double max_speed_ = 0;
-  std::vector<double> leaf_speed_;  // per node index; meaningful for leaves
+  std::vector<double> leaf_speed_;     // per node index; meaningful for leaves
   std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
   std::vector<std::int32_t> active_leaves_;
   std::vector<std::uint32_t> active_;
