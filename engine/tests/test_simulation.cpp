@@ -17,15 +17,21 @@ TYPED_TEST_SUITE(SchemeTest, SphSchemes);
 
 namespace {
 
+// A whole run: the particles at the end sorted by id, and the run's summary.
 template <class S>
-std::vector<typename S::Part> run(const InitialConditions& ic, RunConfig config) {
+std::pair<std::vector<typename S::Part>, RunSummary> run_summarised(const InitialConditions& ic, RunConfig config) {
   Simulation<S, Wendland> sim(config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))),
                               ic, {});
   sim.initialise();
   while (!sim.finished()) sim.step();
   auto parts = sim.particles();
   std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-  return parts;
+  return {std::move(parts), sim.summary()};
+}
+
+template <class S>
+std::vector<typename S::Part> run(const InitialConditions& ic, RunConfig config) {
+  return run_summarised<S>(ic, config).first;
 }
 
 }  // namespace
@@ -194,14 +200,9 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
   for (bool lazy : {true, false}) {
     auto config = test::config_for("lazy_drift", 0.05, 1.0);  // cold gas on long steps
     config.lazy_drift = lazy;
-    Simulation<S, Wendland> sim(
-        config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))), ic, {});
-    sim.initialise();
-    while (!sim.finished()) sim.step();
-    steps.push_back(sim.summary().steps);
-    updates.push_back(sim.summary().particle_updates);
-    auto parts = sim.particles();
-    std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    auto [parts, summary] = run_summarised<S>(ic, config);
+    steps.push_back(summary.steps);
+    updates.push_back(summary.particle_updates);
     runs.push_back(std::move(parts));
   }
   ASSERT_EQ(steps[0], steps[1]);
