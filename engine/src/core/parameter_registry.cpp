@@ -165,13 +165,18 @@ std::string_view type_name(ParameterType type) {
 }
 
 std::string parameters_markdown() {
+  // Built by appends only: GCC 12 reports a false -Wrestrict on `"literal" + std::string` at -O2.
   std::string out = "| section | key | type | default | meaning |\n|---|---|---|---|---|\n";
   for (const auto& p : parameter_registry()) {
-    std::string def = p.required() ? "**required**"
-                      : p.computed ? std::string(p.default_text)
-                                   : "`" + std::string(p.default_text) + "`";
-    out += "| " + std::string(p.section) + " | `" + std::string(p.name) + "` | " + std::string(type_name(p.type)) +
-           " | " + def + " | " + std::string(p.meaning) + " |\n";
+    out.append("| ").append(p.section).append(" | `").append(p.name).append("` | ");
+    out.append(type_name(p.type)).append(" | ");
+    if (p.required())
+      out.append("**required**");
+    else if (p.computed)
+      out.append(p.default_text);
+    else
+      out.append("`").append(p.default_text).append("`");
+    out.append(" | ").append(p.meaning).append(" |\n");
   }
   return out;
 }
