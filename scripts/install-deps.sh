@@ -5,7 +5,7 @@ packages=(build-essential cmake git pkg-config libhdf5-dev libyaml-cpp-dev libsp
           nlohmann-json3-dev
           libgtest-dev googletest python3-h5py python3-numpy python3-scipy python3-matplotlib python3-pytest
           python3-yaml python3-jsonschema python3-jinja2 python3-pyflakes snakemake chromium
-          slurm-wlm munge)
+          slurm-wlm munge clang-14 clang-format-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -6,23 +6,35 @@
 # without the tests labelled "slow" (whole runs of minutes that the Release pass has run; see
 # engine/CMakeLists.txt), then the readers' libFuzzer targets for 60 s each (scripts/fuzz.sh,
 # clang-14, build-fuzz/; any finding fails). ARENA_SKIP_SANITIZE=1 and ARENA_SKIP_FUZZ=1 skip
-# those steps.
+# those steps. Each step prints its wall time.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 status=0
-bash scripts/format.sh --check || status=1
-ARENA_CMAKE_FLAGS="-DARENA_WERROR=ON ${ARENA_CMAKE_FLAGS:-}" bash scripts/build.sh || exit 1
-(cd build && ctest -j"$(nproc)" --output-on-failure --timeout 600) || status=1
-/usr/bin/python3 -m pytest -q -p no:cacheprovider ics/tests analysis/tests $( [ -d pipelines/tests ] && echo pipelines/tests ) || status=1
-/usr/bin/python3 -m pyflakes ics analysis pipelines toolbox bench || status=1  # Python checker (Debian's pyflakes)
+start=$SECONDS
+step() {  # step NAME COMMAND...: a failed step fails the script after the others have run
+  local name=$1 t0=$SECONDS
+  shift
+  if "$@"; then
+    echo "test.sh: $name ok, $((SECONDS - t0)) s"
+  else
+    echo "test.sh: $name FAILED, $((SECONDS - t0)) s"
+    status=1
+  fi
+}
+step format bash scripts/format.sh --check
+ARENA_CMAKE_FLAGS="-DARENA_WERROR=ON ${ARENA_CMAKE_FLAGS:-}" step build bash scripts/build.sh
+[ $status = 0 ] || exit 1  # nothing to test without a build
+step ctest sh -c 'cd build && ctest -j"$(nproc)" --output-on-failure --timeout 600'
+step pytest /usr/bin/python3 -m pytest -q -p no:cacheprovider ics/tests analysis/tests pipelines/tests
+step pyflakes /usr/bin/python3 -m pyflakes ics analysis pipelines toolbox bench
 if [ "${ARENA_SKIP_SANITIZE:-0}" != 1 ]; then
-  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARENA_SANITIZE=ON -DARENA_NATIVE=OFF \
-    ${ARENA_CMAKE_FLAGS:-} >/dev/null &&
-    cmake --build build-sanitize -j"$(nproc)" &&
-    (cd build-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-      ctest -j"$(nproc)" -LE slow --output-on-failure --timeout 900) || status=1
+  step sanitize-build sh -c "cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARENA_SANITIZE=ON \
+    -DARENA_NATIVE=OFF ${ARENA_CMAKE_FLAGS:-} >/dev/null && cmake --build build-sanitize -j$(nproc)"
+  step sanitize-ctest sh -c 'cd build-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+    UBSAN_OPTIONS=print_stacktrace=1 ctest -j"$(nproc)" -LE slow --output-on-failure --timeout 900'
 fi
 if [ "${ARENA_SKIP_FUZZ:-0}" != 1 ]; then
-  bash scripts/fuzz.sh || status=1
+  step fuzz bash scripts/fuzz.sh
 fi
+echo "test.sh: all steps $((SECONDS - start)) s, $([ $status = 0 ] && echo passed || echo FAILED)"
 exit $status
