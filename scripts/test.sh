@@ -9,7 +9,7 @@
 # those steps. Each step prints its wall time.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-status=0
+failed=""
 start=$SECONDS
 step() {  # step NAME COMMAND...: a failed step fails the script after the others have run
   local name=$1 t0=$SECONDS
@@ -18,12 +18,12 @@ step() {  # step NAME COMMAND...: a failed step fails the script after the other
     echo "test.sh: $name ok, $((SECONDS - t0)) s"
   else
     echo "test.sh: $name FAILED, $((SECONDS - t0)) s"
-    status=1
+    failed="$failed $name"
   fi
 }
 step format bash scripts/format.sh --check
 ARENA_CMAKE_FLAGS="-DARENA_WERROR=ON ${ARENA_CMAKE_FLAGS:-}" step build bash scripts/build.sh
-[ $status = 0 ] || exit 1  # nothing to test without a build
+case "$failed" in *build*) exit 1 ;; esac  # nothing to test without a build
 step ctest sh -c 'cd build && ctest -j"$(nproc)" --output-on-failure --timeout 600'
 step pytest /usr/bin/python3 -m pytest -q -p no:cacheprovider ics/tests analysis/tests pipelines/tests
 step pyflakes /usr/bin/python3 -m pyflakes ics analysis pipelines toolbox bench
@@ -36,5 +36,5 @@ fi
 if [ "${ARENA_SKIP_FUZZ:-0}" != 1 ]; then
   step fuzz bash scripts/fuzz.sh
 fi
-echo "test.sh: all steps $((SECONDS - start)) s, $([ $status = 0 ] && echo passed || echo FAILED)"
-exit $status
+echo "test.sh: all steps $((SECONDS - start)) s, ${failed:+FAILED:}${failed:-passed}"
+[ -z "$failed" ]
