@@ -12,14 +12,17 @@ cd "$(dirname "$0")/.."
 failed=""
 start=$SECONDS
 step() {  # step NAME COMMAND...: a failed step fails the script after the others have run
-  local name=$1 t0=$SECONDS
+  local name=$1 times rc
   shift
-  if "$@"; then
-    echo "test.sh: $name ok, $((SECONDS - t0)) s"
-  else
-    echo "test.sh: $name FAILED, $((SECONDS - t0)) s"
-    failed="$failed $name"
-  fi
+  times=$(mktemp)
+  # Wall and CPU seconds: the CPU time does not depend on what else loads the machine.
+  { TIMEFORMAT="%R %U %S"; time "$@" 2>&3; } 3>&2 2>"$times"
+  rc=$?
+  read -r wall user sys < "$times"
+  rm -f "$times"
+  local result=ok
+  [ $rc = 0 ] || { result=FAILED; failed="$failed $name"; }
+  echo "test.sh: $name $result, ${wall%.*} s wall, $(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.0f", u + s }') s CPU"
 }
 step format bash scripts/format.sh --check
 ARENA_CMAKE_FLAGS="-DARENA_WERROR=ON ${ARENA_CMAKE_FLAGS:-}" step build bash scripts/build.sh
