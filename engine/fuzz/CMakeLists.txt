@@ -10,6 +10,7 @@ set(ARENA_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-r
 
 add_library(arena_fuzz_readers STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/core/parameters.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../src/core/parameter_registry.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/core/swift_parameters.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/sim/run_config.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/io/hdf5_io.cpp
