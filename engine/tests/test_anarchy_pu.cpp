@@ -186,6 +186,57 @@ TEST(AnarchyPu, ForcePairDiffusionAndSymmetry) {
   EXPECT_NEAR(c.du_dt, expected, 1e-12 * std::abs(expected));
 }
 
+// SPH.diffusion_speed: swift2019 (issue 21, item 6; docs/physics.md 2.4) puts v_ij . x_ij where
+// the default puts mu_ij in the diffusion speed v_D, and changes nothing else: the same
+// acceleration to the bit, a du/dt that differs by exactly the diffusion term's change, and the
+// pair still exchanges equal and opposite energies.
+TEST(AnarchyPu, DiffusionSpeedOptionChangesOnlyTheDiffusionSpeed) {
+  const auto mu_form = params_from("SPH: {diffusion_conservative_exchange: false}\n");
+  const auto old_form = params_from("SPH: {diffusion_conservative_exchange: false, diffusion_speed: swift2019}\n");
+  ASSERT_FALSE(mu_form.diffusion_speed_2019);
+  ASSERT_TRUE(old_form.diffusion_speed_2019);
+  EXPECT_THROW(params_from("SPH: {diffusion_speed: fast}\n"), InputError);
+  Part a, b;
+  a.m = 1.0, b.m = 0.7;
+  a.h = b.h = 0.2;
+  a.rho = 1.2, b.rho = 0.9;
+  a.u = 3.0, b.u = 1.0;
+  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
+  pu::update_sound_speed(a);
+  pu::update_sound_speed(b);
+  a.alpha = 1.2, b.alpha = 0.4;
+  a.balsara = 0.9, b.balsara = 0.6;
+  a.alpha_D = 0.3, b.alpha_D = 0.5;
+  a.v_sig_grad = 4.0, b.v_sig_grad = 3.0;
+  const Vec3 dx{0.1, 0.05, -0.02};
+  const double r = norm(dx);
+  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
+  // Receding (mu = 0, v_ij . x_ij > 0) and approaching (mu < 0) pairs.
+  for (const Vec3 v_ab : {Vec3{0.5, -0.1, 0}, Vec3{-2.0, -0.4, 0.3}}) {
+    a.v = v_ab, b.v = {};
+    auto pair_rates = [&](const AnarchyPu::Params& params, Part& i, Part& j) {
+      i = a, j = b;
+      AnarchyPu::force_reset(i);
+      AnarchyPu::force_reset(j);
+      AnarchyPu::force_pair(i, j, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
+      AnarchyPu::force_pair(j, i, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+    };
+    Part a1, b1, a2, b2;
+    pair_rates(mu_form, a1, b1);
+    pair_rates(old_form, a2, b2);
+    EXPECT_EQ(a1.a_hydro.x, a2.a_hydro.x);
+    EXPECT_EQ(b1.a_hydro.y, b2.a_hydro.y);
+    const double dvdx = dot(a.v - b.v, dx), mu = std::min(dvdx, 0.0) / r;
+    const double per_speed = b.m * 0.4 * (a.u - b.u) * (Wa.dw_dr + Wb.dw_dr) / (a.rho + b.rho);
+    const double expected_change = per_speed * (std::max(a.c + b.c + dvdx, 0.0) - std::max(a.c + b.c + mu, 0.0));
+    ASSERT_NE(expected_change, 0.0);
+    EXPECT_NEAR(a2.du_dt - a1.du_dt, expected_change, 1e-12 * std::abs(expected_change));
+    // Energy still balances: the viscous and pressure parts are unchanged, the diffusion is antisymmetric.
+    const double energy_rate = a2.m * (a2.du_dt + dot(a2.v, a2.a_hydro)) + b2.m * (b2.du_dt + dot(b2.v, b2.a_hydro));
+    EXPECT_NEAR(energy_rate, 0.0, 1e-12 * std::abs(a2.m * a2.du_dt));
+  }
+}
+
 // The conservative exchange (the default): each pair's diffusion is integrated over the common
 // part of the two steps and applied once, antisymmetrically, at kick2, so that m_i du_i = -m_j du_j
 // whatever the steps. Here a (step dt) is active twice while b (step 2 dt) is inactive once and

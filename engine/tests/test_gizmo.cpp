@@ -693,3 +693,45 @@ TEST(GizmoMfvRun, HealthChecksCountRescuedVacuumAndFailWhenTooMany) {
     EXPECT_NE(std::string(e.what()).find("rescued to vacuum"), std::string::npos) << e.what();
   }
 }
+
+// Gizmo.gravity_drift (issue 21, item 6; docs/physics.md 2.5): with one drift per step the two
+// forms agree; a particle drifted k times within its step gets k dt a_grav in its fluid velocity
+// from "once" and dt a_grav k(k+1)/2 from SWIFT@2019's MFV form, which re-adds what earlier drifts
+// added. Only w changes; MFM ignores the option.
+TEST(GizmoDrift, GravityDriftOptionCountsEarlierIntervalsAgainForMfvOnly) {
+  auto params_of = [](const std::string& value) {
+    auto file = ParameterFile::from_string("Gizmo:\n  gravity_drift: " + value + "\n");
+    return gizmo::read_params(file);
+  };
+  EXPECT_THROW(params_of("twice"), InputError);
+  const auto once = params_of("once"), old = params_of("swift2019");
+  EXPECT_FALSE(gizmo::Params{}.gravity_drift_2019);
+  GizmoPart start;
+  start.m = 1e-3, start.volume = 1e-3, start.rho = 1.0, start.P = 0.4, start.energy = 1e-3;
+  start.h = 0.1, start.dh_dt = 0.01, start.dm_dt = 1e-4, start.dE_dt = -2e-4;
+  start.dp_dt = {1e-4, 0, -2e-4};
+  start.w = start.v = start.v_full = Vec3{0.1, -0.2, 0.3};
+  start.a_grav = {0.5, -1.0, 2.0};
+  const double dt = 0.01;
+  auto drifted = [&](const gizmo::Params& params, int k, auto scheme) {
+    using S = decltype(scheme);
+    GizmoPart p = start;
+    S::prepare_force(p, params, 0.0);
+    p.dm_dt = start.dm_dt, p.dp_dt = start.dp_dt, p.dE_dt = start.dE_dt, p.dh_dt = start.dh_dt;
+    for (int i = 0; i < k; ++i) S::drift(p, dt);
+    return p;
+  };
+  for (int k : {1, 3}) {
+    const auto a = drifted(once, k, GizmoMfv{}), b = drifted(old, k, GizmoMfv{});
+    const double fw = k * (k + 1) / 2.0;
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(b.w[c] - a.w[c], (fw - k) * dt * start.a_grav[c], 1e-14) << "k = " << k;
+      EXPECT_EQ(a.v[c], b.v[c]);
+    }
+    EXPECT_EQ(a.rho, b.rho);
+    EXPECT_EQ(a.P, b.P);
+    EXPECT_EQ(a.h, b.h);
+    const auto m1 = drifted(once, k, GizmoMfm{}), m2 = drifted(old, k, GizmoMfm{});
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(m1.w[c], m2.w[c]);
+  }
+}

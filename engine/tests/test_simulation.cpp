@@ -223,3 +223,54 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
     ASSERT_NEAR(lazy.h, eager.h, 1e-5 * eager.h) << "particle " << lazy.id;
   }
 }
+
+// TimeIntegration.limiter_rule: vsig_ratio (SWIFT@2019; docs/physics.md 3.5; issue 21, item 6).
+// Around the hot particle every gather neighbour whose v_sig is 4.1 times below a marker's must be
+// put on the smallest bin starting now; the default two-bin rule leaves some of them higher. On
+// a smooth flow, where neither rule has anything to do, the two give the same bits.
+TYPED_TEST(SchemeTest, VsigRatioLimiterWakesSlowNeighboursOntoTheSmallestBin) {
+  using S = TypeParam;
+  auto ic = test::lattice(8, 1.0, 1.0);
+  std::size_t hot = 0;
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < norm2(ic.x[hot] - Vec3{0.5, 0.5, 0.5})) hot = i;
+  ic.u[hot] = 1e6;
+  auto params = [] { return S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))); };
+  auto slow_neighbours_above_smallest = [&](bool vsig_ratio) {
+    auto config = test::config_for("limiter_vsig", 0.1);
+    config.limiter_vsig_ratio = vsig_ratio;
+    Simulation<S, Wendland> sim(config, params(), ic, {});
+    sim.initialise();
+    int smallest = max_time_bin, marked = 0, above = 0;
+    for (const auto& p : sim.particles()) smallest = std::min<int>(smallest, p.time_bin);
+    for (const auto& pj : sim.particles()) {
+      bool is_marked = false;
+      for (const auto& pi : sim.particles())
+        is_marked = is_marked || (&pi != &pj && norm(ic.box.nearest(pj.x - pi.x)) < Wendland::gamma * pi.h &&
+                                  pi.v_sig > 4.1 * pj.v_sig);
+      marked += is_marked;
+      above += is_marked && pj.time_bin > smallest;
+    }
+    EXPECT_GT(marked, 10);
+    return above;
+  };
+  EXPECT_EQ(slow_neighbours_above_smallest(true), 0);
+  EXPECT_GT(slow_neighbours_above_smallest(false), 0);
+
+  const auto smooth = test::stirred_box(8, 1.2);
+  auto run_with = [&](bool vsig_ratio) {
+    auto config = test::config_for("limiter_vsig_smooth", 0.02);
+    config.limiter_vsig_ratio = vsig_ratio;
+    Simulation<S, Wendland> sim(config, params(), smooth, {});
+    sim.initialise();
+    while (!sim.finished()) sim.step();
+    auto parts = sim.particles();
+    std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    return parts;
+  };
+  const auto bins = run_with(false), ratio = run_with(true);
+  for (std::size_t i = 0; i < bins.size(); ++i) {
+    ASSERT_EQ(bins[i].x.x, ratio[i].x.x) << "particle " << bins[i].id;
+    ASSERT_EQ(bins[i].v.y, ratio[i].v.y) << "particle " << bins[i].id;
+  }
+}

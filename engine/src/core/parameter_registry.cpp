@@ -45,6 +45,9 @@ const std::vector<ParameterSpec>& parameter_registry() {
        "anarchy-pu: each pair's diffusion integrated over min(dt_i, dt_j) and applied once to both sides at "
        "kick2 (an inactive partner gets its share): conserves the thermal energy with individual steps. "
        "`false`: SWIFT's rate form (each side's rate times its own step). docs/anarchy_u_change.md"},
+      {"SPH", "diffusion_speed", T::string, "mu",
+       "anarchy-pu: diffusion speed v_D = max(c_i + c_j + `mu`_ij, 0), or `swift2019`: c_i + c_j + v_ij.x_ij "
+       "(the code the paper ran; docs/physics.md 2.4)"},
 
       {"Gizmo", "cell_limiter", T::boolean, "true",
        "gizmo-mfm, gizmo-mfv: the cell slope limiter "
@@ -60,6 +63,9 @@ const std::vector<ParameterSpec>& parameter_registry() {
        "(drains cold free surfaces, stress/README.md)"},
       {"Gizmo", "hllc_variant", T::string, "toro",
        "gizmo-mfm, gizmo-mfv: `toro`, or `swift2019` (reproduces the 2019 HLLC star-state bug, MFV)"},
+      {"Gizmo", "gravity_drift", T::string, "once",
+       "gizmo-mfv: `once`: a drift adds a_grav dt to the fluid velocity; `swift2019`: it re-adds v - v_full "
+       "(all the gravity since the kick) at every drift, as the paper's code (docs/physics.md 2.5)"},
 
       {"TimeIntegration", "time_begin", T::number, "0", "start time"},
       {"TimeIntegration", "time_end", T::number, "",
@@ -69,6 +75,9 @@ const std::vector<ParameterSpec>& parameter_registry() {
       {"TimeIntegration", "dt_max", T::number, "0.01", "largest step"},
       {"TimeIntegration", "timestep_limiter", T::boolean, "true",
        "neighbour bins differ by at most 2 (docs/physics.md 3.5; off for Gresho and Evrard in the study)"},
+      {"TimeIntegration", "limiter_rule", T::string, "bins",
+       "`bins`: neighbours within 2 bins; `vsig_ratio` (SWIFT@2019, the paper's): a neighbour with a v_sig 4.1 "
+       "times smaller is woken onto the smallest bin starting now (docs/physics.md 3.5)"},
       {"TimeIntegration", "global_timestep", T::boolean, "false",
        "every particle on the smallest step (tests, comparisons)"},
       {"TimeIntegration", "lazy_drift", T::boolean, "true",

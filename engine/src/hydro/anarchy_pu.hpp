@@ -60,6 +60,10 @@ struct Params {
   // (an inactive partner gets its share from the active one): Sum_i m_i u_i is conserved with
   // individual time steps, which SWIFT's rate form (each side's rate times its own step) is not.
   bool diffusion_exchange = true;
+  // SPH.diffusion_speed (docs/physics.md 2.4): v_D = max(c_i + c_j + mu_ij, 0) ("mu", SWIFT@HEAD),
+  // or SWIFT@2019's max(c_i + c_j + v_ij . x_ij, 0) ("swift2019", the code the paper ran: a
+  // velocity plus a velocity times a length, fixed since).
+  bool diffusion_speed_2019 = false;
 };
 
 // gamma_K of the kernel named in Scheme.kernel (the switches need H, prepare_force only gets h).
@@ -120,6 +124,10 @@ struct AnarchyPu : PressureEnergy {
     params.diffusion_alpha_max = file.get_double("SPH.diffusion_alpha_max", params.diffusion_alpha_max);
     params.diffusion_alpha_min = file.get_double("SPH.diffusion_alpha_min", params.diffusion_alpha_min);
     params.diffusion_exchange = file.get_bool("SPH.diffusion_conservative_exchange", params.diffusion_exchange);
+    const std::string speed = file.get_string("SPH.diffusion_speed", "mu");
+    if (speed != "mu" && speed != "swift2019")
+      throw InputError(file.path() + ": SPH.diffusion_speed must be mu or swift2019, not '" + speed + "'");
+    params.diffusion_speed_2019 = speed == "swift2019";
     // Same key and default as RunConfig::kernel (which has already read it), so the value agrees.
     params.kernel_gamma = anarchy::kernel_gamma_for(file.get_string("Scheme.kernel", "wendland-c2"));
     if (params.alpha_min > params.alpha_max || params.diffusion_alpha_min > params.diffusion_alpha_max)
@@ -197,7 +205,7 @@ struct AnarchyPu : PressureEnergy {
     const double dW_sum = pair.dWi_dr + pair.dWj_dr;
     const double g_mean = 0.5 * dW_sum * pair.r_inv;
     pi.a_hydro -= (pj.m * nu * g_mean) * pair.dx;
-    const double v_D = std::max(pi.c + pj.c + mu, 0.0);
+    const double v_D = std::max(pi.c + pj.c + (params.diffusion_speed_2019 ? dvdx : mu), 0.0);
     const double alpha_D_mean = 0.5 * (pi.alpha_D + pj.alpha_D);
     const double du_diffusion = pj.m * alpha_D_mean * v_D * (pi.u - pj.u) * dW_sum * rho_sum_inv;
     pi.du_dt += pj.m * 0.5 * nu * dvdx * g_mean;

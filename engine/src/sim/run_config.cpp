@@ -27,6 +27,11 @@ RunConfig read_run_config(ParameterFile& file) {
   c.dt_min = file.get_double("TimeIntegration.dt_min", c.dt_min);
   c.dt_max = file.get_double("TimeIntegration.dt_max", c.dt_max);
   c.timestep_limiter = file.get_bool("TimeIntegration.timestep_limiter", true);
+  const std::string limiter_rule = file.get_string("TimeIntegration.limiter_rule", "bins");
+  if (limiter_rule != "bins" && limiter_rule != "vsig_ratio")
+    throw InputError(file.path() + ": TimeIntegration.limiter_rule must be bins or vsig_ratio, not '" + limiter_rule +
+                     "'");
+  c.limiter_vsig_ratio = limiter_rule == "vsig_ratio";
   c.global_timestep = file.get_bool("TimeIntegration.global_timestep", false);
   c.lazy_drift = file.get_bool("TimeIntegration.lazy_drift", true);
 

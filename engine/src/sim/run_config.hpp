@@ -23,6 +23,10 @@ struct RunConfig {
   double time_begin = 0, time_end = 1;
   double dt_min = 1e-10, dt_max = 1e-2;
   bool timestep_limiter = true;
+  // TimeIntegration.limiter_rule: "bins" (SWIFT@HEAD: neighbours within 2 bins) or "vsig_ratio"
+  // (SWIFT@2019, which the paper ran: wake a neighbour whose v_sig is 4.1 times smaller onto the
+  // smallest bin starting now; no prevention). docs/physics.md 3.5.
+  bool limiter_vsig_ratio = false;
   bool global_timestep = false;  // every particle on the smallest step (for tests and comparisons)
   bool lazy_drift = true;        // drift only the leaves a step reaches (docs/physics.md 3.7)
 

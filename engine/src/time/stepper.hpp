@@ -161,7 +161,7 @@ class Stepper {
     if (config_.global_timestep)
       for (auto& p : parts) p.time_bin = global_bin;
     else if (config_.timestep_limiter)
-      woken = wake_up_neighbours(parts, search, remember);
+      woken = wake_up_neighbours(parts, search, global_bin, remember);
       // Kick1 opens the new step of the active particles (woken mid-step ones were kicked already).
 #pragma omp parallel for schedule(static)
     for (std::int64_t k = 0; k < n; ++k) kick(parts[active[k]], 0.5 * bin_step(parts[active[k]].time_bin) * tb);
@@ -213,7 +213,8 @@ class Stepper {
 
   TimeBin new_bin(const Part& p, double dt) const {
     TimeBin bin = bin_for_ticks(static_cast<IntegerTime>(dt / timeline_.time_base()));
-    if (config_.timestep_limiter && p.min_ngb_bin > 0) bin = std::min<TimeBin>(bin, p.min_ngb_bin + 2);
+    if (config_.timestep_limiter && !config_.limiter_vsig_ratio && p.min_ngb_bin > 0)
+      bin = std::min<TimeBin>(bin, p.min_ngb_bin + 2);
     if (p.time_bin > 0) {
       bin = std::min<TimeBin>(bin, p.time_bin + 1);
       if (bin > p.time_bin && ti_current_ % bin_step(bin) != 0) bin = p.time_bin;
@@ -225,25 +226,33 @@ class Stepper {
   // Only particles whose force partners sat that high can need it. Returns the woken particles.
   // A partner bin of 0 is one not yet assigned (the first step: new_bin never gives 0), and such
   // partners are all active now, so the largest new active bin bounds theirs.
+  // With limiter_rule vsig_ratio (SWIFT@2019) every particle starting a step is a candidate, and it
+  // wakes a neighbour whose v_sig it exceeds 4.1 times onto `smallest_bin`, the smallest new bin.
   template <class Search, class Remember>
-  std::vector<std::uint32_t> wake_up_neighbours(std::vector<Part>& parts, const Search& search, Remember&& remember) {
+  std::vector<std::uint32_t> wake_up_neighbours(std::vector<Part>& parts, const Search& search, TimeBin smallest_bin,
+                                                Remember&& remember) {
+    constexpr double max_v_sig_ratio = 4.1;  // SWIFT@2019 const_limiter_max_v_sig_ratio
+    const bool vsig_ratio = config_.limiter_vsig_ratio;
     TimeBin active_max = 0;
     for (const auto i : active_) active_max = std::max(active_max, parts[i].time_bin);
     std::vector<std::uint32_t> candidates;
     for (const auto i : active_) {
       const Part& p = parts[i];
       const int ngb_bound = p.max_ngb_bin > 0 ? p.max_ngb_bin + 1 : active_max;
-      if (ngb_bound > p.time_bin + 2) candidates.push_back(i);
+      if (vsig_ratio || ngb_bound > p.time_bin + 2) candidates.push_back(i);
     }
     if (candidates.empty()) return {};
-    // Each candidate marks the smallest bin asked of each neighbour; the first mark collects it.
+    // Each candidate marks the smallest bin it asks of each neighbour (wake_bin; bins are >= 1, so
+    // 0 is no mark); the first mark collects it.
     auto woken = search.collect_within_support(candidates, [&](std::uint32_t i, std::uint32_t j) {
       const Part& pi = parts[i];
       Part& pj = parts[j];
-      if (pj.time_bin <= pi.time_bin + 2) return false;
+      const int asked = vsig_ratio ? smallest_bin : pi.time_bin + 2;
+      if (vsig_ratio ? !(pi.v_sig > max_v_sig_ratio * pj.v_sig) || pj.time_bin <= asked : pj.time_bin <= asked)
+        return false;
       std::atomic_ref<int> wake(pj.wake_bin);
       int current = wake.load();
-      while ((current == 0 || pi.time_bin < current) && !wake.compare_exchange_weak(current, pi.time_bin)) {
+      while ((current == 0 || asked < current) && !wake.compare_exchange_weak(current, asked)) {
       }
       return current == 0;  // this thread set the first mark
     });
@@ -252,7 +261,7 @@ class Stepper {
     for (const auto j : woken) {
       Part& p = parts[j];
       remember(j, p);
-      const auto bin = static_cast<TimeBin>(p.wake_bin + 2);
+      const auto bin = static_cast<TimeBin>(p.wake_bin);
       p.wake_bin = 0;
       if (bin >= p.time_bin) continue;
       if (p.ti_begin == ti_current_) {

@@ -111,6 +111,9 @@ struct GizmoPart : PartCore {
   double flux_dt = -1;
   bool exchange_mode = false;  // Gizmo.conservative_flux_exchange, copied in prepare_force
   bool energy_floor = false;   // Gizmo.thermal_energy_floor, copied in prepare_force
+
+  // Gizmo.gravity_drift: swift2019 (MFV only), copied in prepare_force
+  bool gravity_drift_2019 = false;
 };
 
 inline double primitive(const GizmoPart& p, int k) {
@@ -142,6 +145,11 @@ struct Params {
   // Noh) goes negative on one step's conversion error F_E - u.F_p + |u|^2 F_m / 2, the clamp sets
   // it to 0, and the rescue turns the particle into vacuum, deleting its mass (stress/README.md).
   bool thermal_energy_floor = true;
+  // Gizmo.gravity_drift (docs/physics.md 2.5, "Drift"): "once" adds a_grav dt to the predicted
+  // fluid velocity w once per drift interval; "swift2019" (MFV only) adds the whole difference
+  // v - v_full accumulated since the last kick at every drift, as SWIFT@2019's MFV did, which
+  // counts the early intervals again when a particle drifts several times within its step.
+  bool gravity_drift_2019 = false;
 };
 
 inline Params read_params(ParameterFile& file) {
@@ -151,6 +159,10 @@ inline Params read_params(ParameterFile& file) {
   p.limiter_include_self = file.get_bool("Gizmo.slope_limiter_include_self", false);
   p.conservative_flux_exchange = file.get_bool("Gizmo.conservative_flux_exchange", false);
   p.thermal_energy_floor = file.get_bool("Gizmo.thermal_energy_floor", true);
+  const std::string drift = file.get_string("Gizmo.gravity_drift", "once");
+  if (drift != "once" && drift != "swift2019")
+    throw InputError(file.path() + ": Gizmo.gravity_drift must be once or swift2019, not '" + drift + "'");
+  p.gravity_drift_2019 = drift == "swift2019";
   const std::string variant = file.get_string("Gizmo.hllc_variant", "toro");
   if (variant == "toro")
     p.hllc_variant = HllcVariant::toro;

@@ -84,6 +84,7 @@ struct GizmoScheme {
     p.dh_dt = 0;
     p.exchange_mode = params.conservative_flux_exchange;
     p.energy_floor = params.thermal_energy_floor;
+    p.gravity_drift_2019 = Policy::mass_flux && params.gravity_drift_2019;
     if (p.exchange_mode) p.flux_dt = dt_current;
   }
   static void force_reset(Part&) {}
@@ -163,8 +164,11 @@ struct GizmoScheme {
     } else {
       drift_with_gradients(p, dt);
     }
-    p.w += dt * p.a_grav;  // once per drift interval (pitfall 6.12)
     p.v += dt * p.a_grav;  // the particle velocity feels gravity only
+    if (p.gravity_drift_2019)
+      p.w += p.v - p.v_full;  // SWIFT@2019 MFV: all of the gravity since the kick, at every drift
+    else
+      p.w += dt * p.a_grav;  // once per drift interval (docs/physics.md 2.5, "Drift")
     rescue(p.rho, p.w, p.P);
     update_sound_speed(p);
   }
