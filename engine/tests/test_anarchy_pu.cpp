@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "hydro/anarchy_pu.hpp"
@@ -235,6 +237,84 @@ TEST(AnarchyPu, DiffusionSpeedOptionChangesOnlyTheDiffusionSpeed) {
     const double energy_rate = a2.m * (a2.du_dt + dot(a2.v, a2.a_hydro)) + b2.m * (b2.du_dt + dot(b2.v, b2.a_hydro));
     EXPECT_NEAR(energy_rate, 0.0, 1e-12 * std::abs(a2.m * a2.du_dt));
   }
+}
+
+// SPH.pressure_bar_drift (docs/physics.md 2.3): the default "u_ratio" drift scales P-bar by
+// u_new / u_old on top of the density factor, diffusion's share of the predicted u included, so
+// that u / P-bar and the sound speed follow the prediction; "density" scales it with rho only.
+// PU's drift is the same function without the diffusion part.
+TEST(AnarchyPu, PressureBarDriftFollowsThePredictedInternalEnergy) {
+  const auto by_ratio = params_from(), by_density = params_from("SPH: {pressure_bar_drift: density}\n");
+  ASSERT_TRUE(by_ratio.pu.pressure_follows_u);
+  ASSERT_FALSE(by_density.pu.pressure_follows_u);
+  EXPECT_THROW(params_from("SPH: {pressure_bar_drift: entropy}\n"), InputError);
+  auto file = ParameterFile::from_string("SPH: {pressure_bar_drift: density}\n");
+  EXPECT_FALSE(PressureEnergy::read_params(file).pressure_follows_u);
+  Part start;
+  start.m = 1e-3, start.h = 0.1, start.rho = 1.3, start.u = start.u_full = 2.0;
+  start.P = 0.7;  // not (gamma-1) rho u: the neighbours' u weigh in P-bar, only the ratio is known
+  start.dh_dt = 0.05, start.du_dt = -3.0;
+  const double dt = 0.1;
+  auto drifted = [&](const AnarchyPu::Params& params, double du_dt_diffusion) {
+    Part p = start;
+    AnarchyPu::prepare_force(p, params, 0.0);
+    p.du_dt_diffusion = du_dt_diffusion;
+    AnarchyPu::drift(p, dt);
+    return p;
+  };
+  for (const double diffusion : {0.0, 1.2}) {
+    const Part a = drifted(by_ratio, diffusion), b = drifted(by_density, diffusion);
+    const double u_new = 2.0 + (-3.0 + diffusion) * dt;
+    EXPECT_NEAR(a.u, u_new, 1e-15);
+    EXPECT_EQ(a.u, b.u);
+    EXPECT_EQ(a.rho, b.rho);
+    EXPECT_NEAR(b.P, start.P * b.rho / start.rho, 1e-15) << "density only";
+    EXPECT_NEAR(a.P, b.P * u_new / start.u, 1e-15) << "and by the ratio of u";
+    EXPECT_NEAR(a.c, std::sqrt(hydro_gamma * a.P / a.rho), 1e-15);
+    EXPECT_NEAR(b.c, std::sqrt(hydro_gamma * b.P / b.rho), 1e-15);
+  }
+}
+
+// The energy drift that option removes (docs/anarchy_u_change.md): the Sedov IC of `ics sedov`
+// at N = 16 (jittered lattice, the 15 particles nearest the centre share E = 1, P0 = 1e-6), where
+// inactive cold particles next to the hot ones predict u forward for several of their neighbours'
+// steps. Scaled with rho only, P-bar falls behind u. Measured with arena at N = 16: anarchy-pu
+// -0.264 % against +0.068 %, PU without its u-change step -0.798 % against -0.222 %; N = 32:
+// -0.840 % against +0.177 % and -0.578 % against -0.009 %. Here (another jitter): about -0.27 %
+// against +0.15 % for anarchy-pu.
+TEST(AnarchyPu, SedovEnergyDriftSmallerWhenPressureBarFollowsU) {
+  auto ic = test::lattice(16, 1.0, 1.5e-6, 1e-3, 5);
+  std::vector<std::size_t> order(ic.x.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto r2 = [&](std::size_t i) { return norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}); };
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return r2(a) < r2(b); });
+  for (int k = 0; k < 15; ++k) ic.u[order[k]] = 1.0 / (15 * ic.m[order[k]]);
+  auto drift_of = [&]<class S>(S, const std::string& yaml) {
+    auto file = ParameterFile::from_string("Scheme:\n  kernel: wendland-c2\n" + yaml);
+    Simulation<S, Kernel> sim(test::config_for("pbar-drift", 0.05), S::read_params(file), ic, {});
+    double e0, e1;
+    Vec3 p0, p1;
+    test::totals<S>(sim.particles(), e0, p0);
+    sim.initialise();
+    std::uint64_t steps = 0;
+    while (!sim.finished()) sim.step(), ++steps;
+    test::totals<S>(sim.particles(), e1, p1);
+    std::printf("%s '%s': %llu steps, dE/E %.4e\n", std::string(S::name).c_str(), yaml.c_str(),
+                static_cast<unsigned long long>(steps), e1 / e0 - 1);
+    return e1 / e0 - 1;
+  };
+  const std::string density = "SPH: {pressure_bar_drift: density}\n";
+  const double anarchy_ratio = drift_of(AnarchyPu{}, ""), anarchy_density = drift_of(AnarchyPu{}, density);
+  const std::string no_u_change = "SPH: {u_change_timestep: false}\n";
+  const double pu_ratio = drift_of(PressureEnergy{}, no_u_change);
+  const double pu_density =
+      drift_of(PressureEnergy{}, "SPH: {u_change_timestep: false, pressure_bar_drift: density}\n");
+  RecordProperty("anarchy_drift_u_ratio", std::to_string(anarchy_ratio));
+  RecordProperty("anarchy_drift_density", std::to_string(anarchy_density));
+  RecordProperty("pu_drift_u_ratio", std::to_string(pu_ratio));
+  RecordProperty("pu_drift_density", std::to_string(pu_density));
+  EXPECT_LT(std::abs(anarchy_ratio), 0.7 * std::abs(anarchy_density));
+  EXPECT_LT(std::abs(pu_ratio), 0.5 * std::abs(pu_density));
 }
 
 // The conservative exchange (the default): each pair's diffusion is integrated over the common

@@ -32,6 +32,9 @@ const std::vector<ParameterSpec>& parameter_registry() {
        "pu, anarchy-pu: SWIFT@2019's extra condition dt <= abs(0.1 u / (du/dt)) (docs/physics.md 2.3; with it "
        "on, ANARCHY-PU Sedov N = 32 stops below dt_min, `configs/schemes/anarchy-pu.yaml`)",
        computed},
+      {"SPH", "pressure_bar_drift", T::string, "u_ratio",
+       "pu, anarchy-pu: a drift scales P-bar with rho and by u_new / u_old (`u_ratio`, SWIFT's predict_extra), or "
+       "with rho only (`density`); docs/physics.md 2.3, docs/anarchy_u_change.md"},
       {"SPH", "viscosity_alpha_max", T::number, "2",
        "anarchy-pu: upper bound of the switched viscosity alpha "
        "(docs/physics.md 2.4)"},

@@ -181,6 +181,7 @@ struct AnarchyPu : PressureEnergy {
       p.alpha = params.pu.viscosity.alpha;
       p.alpha_D = params.diffusion_alpha_initial;
     }
+    p.pressure_follows_u = params.pu.pressure_follows_u;
     p.balsara = sph::balsara(p, 1.0);  // without alpha (docs/physics.md 2.4)
     anarchy::update_switches(p, params, dt_current);
     p.diffusion_exchange_mode = params.diffusion_exchange;
@@ -247,7 +248,10 @@ struct AnarchyPu : PressureEnergy {
   // Drift: PU's, with the diffusion rate in the prediction of u (exchange mode keeps it apart).
   static void drift(Part& p, double dt) {
     pu::drift(p, dt);
-    if (p.du_dt_diffusion != 0) p.u = std::max(p.u + p.du_dt_diffusion * dt, 0.0);
+    if (p.du_dt_diffusion != 0) {
+      pu::predict_u(p, p.du_dt_diffusion * dt);
+      pu::update_sound_speed(p);
+    }
   }
   // reset_predicted, internal_energy and pressure are PU's (inherited).
 

@@ -3,9 +3,11 @@
 // Monaghan viscosity and Balsara switch. The smoothed pressure P-bar drives the force, and the
 // "smoothed" sound speed c = sqrt(gamma P-bar / rho) (eq. 12, pitfall 6.1) drives v_sig and dt.
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/errors.hpp"
 #include "hydro/sph_common.hpp"
 #include "io/output_field.hpp"
 
@@ -13,8 +15,9 @@ namespace arena {
 
 struct PressureEnergyPart : sph::SphPart {
   double u = 0, u_full = 0, du_dt = 0;
-  double dP_dh = 0;    // d P-bar / dh
-  double gradh_F = 0;  // F_i of docs/physics.md 2.3: f_ij = 1 - F_i / (m_j u_j)
+  double dP_dh = 0;                 // d P-bar / dh
+  double gradh_F = 0;               // F_i of docs/physics.md 2.3: f_ij = 1 - F_i / (m_j u_j)
+  bool pressure_follows_u = false;  // SPH.pressure_bar_drift: u_ratio, copied in prepare_force
 };
 
 namespace pu {
@@ -22,12 +25,22 @@ namespace pu {
 struct Params {
   sph::ViscosityParams viscosity;
   bool u_change_timestep = true;  // SWIFT@2019 |0.1 u / du/dt| condition (docs/physics.md 2.3)
+  // SPH.pressure_bar_drift (docs/physics.md 2.3, "Drift"): "u_ratio" scales P-bar by u_new / u_old
+  // in each drift as well as with rho, as SWIFT's PressureEnergy and AnarchyPU hydro_predict_extra
+  // do; "density" scales it with rho only. Inactive particles keep P-bar from their last density
+  // loop, so with "density" the u_i / P-bar_i of the force goes stale as u is predicted: the
+  // 32^3 Sedov drifts -0.84 % (anarchy-pu) against +0.18 % (docs/anarchy_u_change.md).
+  bool pressure_follows_u = true;
 };
 
 inline Params read_params(ParameterFile& file, double default_alpha, bool default_u_change) {
   Params params;
   params.viscosity = sph::ViscosityParams::read(file, default_alpha);
   params.u_change_timestep = file.get_bool("SPH.u_change_timestep", default_u_change);
+  const std::string drift = file.get_string("SPH.pressure_bar_drift", "u_ratio");
+  if (drift != "u_ratio" && drift != "density")
+    throw InputError(file.path() + ": SPH.pressure_bar_drift must be u_ratio or density, not '" + drift + "'");
+  params.pressure_follows_u = drift == "u_ratio";
   return params;
 }
 
@@ -95,14 +108,22 @@ void kick(Part& p, double dt) {
   sph::kick_thermal(p.u_full, p.du_dt, dt);
 }
 
-// Drift: u from du/dt, rho and P-bar scaled geometrically (P-bar does not follow u between
-// density evaluations, docs/physics.md 2.3).
+// The predicted u moves by du (floored at 0); P-bar follows it by the ratio (pressure_follows_u).
+template <class Part>
+void predict_u(Part& p, double du) {
+  const double u_old = p.u;
+  p.u = std::max(p.u + du, 0.0);
+  if (p.pressure_follows_u && u_old > 0) p.P *= p.u / u_old;
+}
+
+// Drift: u from du/dt, rho and P-bar scaled geometrically, and P-bar by u_new / u_old unless
+// SPH.pressure_bar_drift is "density" (docs/physics.md 2.3).
 template <class Part>
 void drift(Part& p, double dt) {
   p.v += (p.a_hydro + p.a_grav) * dt;
   const double density_factor = sph::drift_h_and_density(p, dt);
   p.P *= density_factor;
-  p.u = std::max(p.u + p.du_dt * dt, 0.0);
+  predict_u(p, p.du_dt * dt);
   update_sound_speed(p);
 }
 
@@ -130,6 +151,7 @@ struct PressureEnergy {
   static void density_finish(Part& p, const DensityContext& ctx) { pu::density_finish(p, ctx); }
 
   static void prepare_force(Part& p, const Params& params, double) {
+    p.pressure_follows_u = params.pressure_follows_u;
     pu::update_sound_speed(p);
     p.balsara = sph::balsara(p, params.viscosity.alpha);
   }
