@@ -5,7 +5,7 @@
 # threads than --cores, so with `--cores 2` and threads: 2 exactly one engine run executes at a
 # time. Where runs do go side by side (threads: 1, or a bigger machine), each holds its own CPUs:
 # run-engine takes `threads` CPUs nobody else holds (pipelines/core_slots.py, per-CPU locks shared
-# by every study on the machine) and restricts the engine's affinity to them; the run log names
+# by every study of this checkout) and restricts the engine's affinity to them; the run log names
 # them. The report states the thread count of every run (from run_summary.json) and the CPU model
 # (from /proc/cpuinfo).
 #

@@ -6,11 +6,12 @@ import json
 import os
 import subprocess
 import threading
+import time
 from pathlib import Path
 
 import pytest
 
-from pipelines.core_slots import CoreSlots
+from pipelines.core_slots import CoreSlots, lock_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -49,6 +50,30 @@ def test_a_held_cpu_is_not_given_twice():
         assert waiter.is_alive() and not got  # every CPU is held: the second request waits
     waiter.join(5)
     assert len(got) == 1 and got[0][0] in CPUS  # and gets one once they are released
+
+
+def test_another_checkout_does_not_wait_for_this_ones_cpus(tmp_path):
+    here, there = tmp_path / "arena", tmp_path / "worktree" / "arena"  # same name, other path
+    here.mkdir()
+    there.mkdir(parents=True)
+    assert lock_dir(here) != lock_dir(there) and lock_dir(here) == lock_dir(here / ".." / "arena")
+    assert lock_dir() == lock_dir(ROOT)  # by default, the checkout this module is in
+    with CoreSlots(len(CPUS), root=here):
+        start = time.monotonic()
+        with CoreSlots(len(CPUS), poll_seconds=0.05, root=there) as held:  # at once: other locks
+            assert held == CPUS and time.monotonic() - start < 1.0
+        got: list[list[int]] = []
+
+        def take_one_here() -> None:
+            with CoreSlots(1, poll_seconds=0.05, root=here) as cpus:
+                got.append(list(cpus))
+
+        waiter = threading.Thread(target=take_one_here)
+        waiter.start()
+        waiter.join(0.5)
+        assert waiter.is_alive() and not got  # the same checkout still waits for its own runs
+    waiter.join(5)
+    assert len(got) == 1
 
 
 def test_more_threads_than_cpus_takes_all_and_says_shared():
