@@ -91,14 +91,6 @@ class Snapshot:
         d = self.offsets()
         return np.hypot(d[:, 0], d[:, 1])
 
-    def radial_velocity(self) -> np.ndarray:
-        """v . r_hat about the box centre (0 at the centre itself)."""
-        d = self.offsets()
-        r = np.sqrt(np.sum(d * d, axis=1))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            vr = np.sum(d * self.velocities, axis=1) / r
-        return np.where(r > 0, vr, 0.0)
-
 
 def _read_dataset(group: h5py.Group, key: str, required: bool) -> np.ndarray | None:
     for name in _ALIASES[key]:

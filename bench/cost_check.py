@@ -15,9 +15,9 @@ from collections import defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "pipelines"))
-from cost_model import CostModel, study_time_sessions  # noqa: E402
-from cost_plan import StudyPlan, _load_config  # noqa: E402
+sys.path.insert(0, str(ROOT))  # a script outside the packages: the repository on its path
+from pipelines.cost_model import CostModel, study_time_sessions  # noqa: E402
+from pipelines.cost_plan import StudyPlan, _load_config  # noqa: E402
 
 STAGES = ("glass", "sedov", "gresho", "sod", "evrard")
 

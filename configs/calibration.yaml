@@ -4,7 +4,7 @@
 # changes far less than the wall time). Refresh (bench/cost_model.md says what else goes in):
 #   nice -n 10 snakemake --cores 2 --until run --configfile configs/calibration.yaml
 #   nice -n 10 snakemake --cores 2 --until run --configfile configs/calibration_kernels.yaml
-#   /usr/bin/python3 pipelines/cost_model.py calibrate results/calib results/calib_kernels \
+#   /usr/bin/python3 -m pipelines.cost_model calibrate results/calib results/calib_kernels \
 #       --steps-from bench/study_time.md   # keeps the file's parallel, faithful_glass_steps, notes
 study: calib
 schemes: [du, da, pu, anarchy-pu, gizmo-mfm, gizmo-mfv]

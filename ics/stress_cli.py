@@ -15,46 +15,32 @@ COMMANDS = ("noh", "blast2", "kh", "noisy-glass", "cold-collapse")
 
 
 def add_parsers(sub: argparse._SubParsersAction, add_engine_options: Callable) -> None:
-    p = sub.add_parser("noh", help="3D Noh implosion, open box (stress suite)")
-    p.add_argument("--n", type=positive_int, required=True, help="lattice cells over the diameter")
-    p.add_argument("--jitter", type=non_negative_float, default=0.0)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=positive_float, default=noh.T_END)
-    add_engine_options(p)
+    def scene(name: str, help_: str, module, n_help: str | None, jitter: bool = True) -> argparse.ArgumentParser:
+        """The sub-command of one scene: --n, [--jitter,] --seed, --t-end (the scene's own), the
+        engine options; the caller adds the scene's own options to the parser returned."""
+        p = sub.add_parser(name, help=help_)
+        p.add_argument("--n", type=positive_int, required=True, help=n_help)
+        if jitter:
+            p.add_argument("--jitter", type=non_negative_float, default=0.0)
+        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--t-end", type=positive_float, default=module.T_END)
+        add_engine_options(p)
+        return p
 
-    p = sub.add_parser("blast2", help="Woodward-Colella interacting blasts, mirrored periodic tube")
-    p.add_argument("--n", type=positive_int, required=True, help="lattice cells per unit length")
+    scene("noh", "3D Noh implosion, open box (stress suite)", noh, "lattice cells over the diameter")
+    p = scene("blast2", "Woodward-Colella interacting blasts, mirrored periodic tube", blast2,
+              "lattice cells per unit length")
     p.add_argument("--n-cross", type=positive_int, default=6, help="cells across the tube (6)")
-    p.add_argument("--jitter", type=non_negative_float, default=0.0)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=positive_float, default=blast2.T_END)
-    add_engine_options(p)
-
-    p = sub.add_parser("kh", help="supersonic Kelvin-Helmholtz shear layer (periodic slab)")
-    p.add_argument("--n", type=positive_int, required=True, help="lattice cells per side")
+    p = scene("kh", "supersonic Kelvin-Helmholtz shear layer (periodic slab)", kh, "lattice cells per side")
     p.add_argument("--layers", type=positive_int, default=4, help="cells in z (4)")
     p.add_argument("--mach", type=float, default=1.5, help="shear velocity jump / sound speed")
     p.add_argument("--amplitude", type=float, default=0.05, help="seed v_y / velocity jump")
-    p.add_argument("--jitter", type=non_negative_float, default=0.0)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=positive_float, default=kh.T_END)
-    add_engine_options(p)
-
-    p = sub.add_parser("noisy-glass", help="uniform gas at rest on a glass with position noise")
+    p = scene("noisy-glass", "uniform gas at rest on a glass with position noise", noisy_glass, None, jitter=False)
     p.add_argument("--glass", required=True, help="N^3 glass in the unit box")
-    p.add_argument("--n", type=positive_int, required=True)
     p.add_argument("--noise", type=float, default=0.1, help="max displacement / dx per axis (0.1)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=positive_float, default=noisy_glass.T_END)
-    add_engine_options(p)
-
-    p = sub.add_parser("cold-collapse", help="uniform cold sphere under self-gravity, open box")
-    p.add_argument("--n", type=positive_int, required=True, help="lattice cells over the diameter")
+    p = scene("cold-collapse", "uniform cold sphere under self-gravity, open box", cold_collapse,
+              "lattice cells over the diameter")
     p.add_argument("--thermal-ratio", type=float, default=1e-3, help="E_therm / |E_pot| (1e-3)")
-    p.add_argument("--jitter", type=non_negative_float, default=0.0)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-end", type=positive_float, default=cold_collapse.T_END)
-    add_engine_options(p)
 
 
 def run(args: argparse.Namespace, engine: Callable[..., dict]) -> None:

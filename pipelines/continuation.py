@@ -35,6 +35,8 @@ from pathlib import Path
 
 import yaml
 
+from toolbox.atomic import write_text
+
 INTERRUPTED = 3  # arena's exit code after SIGTERM, once the restart file is written
 IDENTITY = "run-engine.identity.json"
 STATISTICS = "statistics.txt"
@@ -121,9 +123,7 @@ class EngineControl:
         pid_file = self.folder / "engine.pid" if self.folder is not None else None
         try:
             if pid_file is not None:
-                tmp = self.folder / ".engine.pid.tmp"
-                tmp.write_text(f"{proc.pid}\n", encoding="utf-8")
-                os.replace(tmp, pid_file)
+                write_text(pid_file, f"{proc.pid}\n")
                 if self.stop_requested():  # the signal came while the engine was starting
                     proc.send_signal(signal.SIGTERM)
             yield

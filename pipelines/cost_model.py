@@ -1,7 +1,7 @@
 """Cost model of a study: what each engine run and glass costs, before it runs.
 
-    /usr/bin/python3 pipelines/cost_model.py calibrate results/calib [...] --out configs/cost_calibration.json
-    /usr/bin/python3 pipelines/cost_model.py plan --configfile configs/full.yaml [--nodes K --cores-per-node C]
+    /usr/bin/python3 -m pipelines.cost_model calibrate results/calib [...] --out configs/cost_calibration.json
+    /usr/bin/python3 -m pipelines.cost_model plan --configfile configs/full.yaml [--nodes K --cores-per-node C]
     (bash scripts/plan.sh wraps `plan`; pipelines/resources.smk gives every rule its threads,
     mem_mb and runtime from the same model)
 
@@ -42,14 +42,11 @@ import json
 import math
 import os
 import statistics
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
 ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 CALIBRATION = ROOT / "configs" / "cost_calibration.json"
 TESTS = ("sedov", "gresho", "sod", "evrard")
@@ -586,5 +583,7 @@ class CostModel:
 
 
 if __name__ == "__main__":
-    from cost_plan import main   # the command line (calibrate, plan) lives next door
+    import sys
+
+    from pipelines.cost_plan import main   # the command line (calibrate, plan) lives next door
     sys.exit(main(sys.argv[1:]))

@@ -1,7 +1,7 @@
 """The cost plan of a study config: its jobs, their threads, and their predicted cost and wall time.
 
     bash scripts/plan.sh --configfile configs/full.yaml [--nodes K --cores-per-node C]
-    /usr/bin/python3 pipelines/cost_model.py calibrate DIR... --out configs/cost_calibration.json
+    /usr/bin/python3 -m pipelines.cost_model calibrate DIR... --out configs/cost_calibration.json
 
 The jobs are those of the Snakemake workflow (pipelines/common.smk: RUNS and GLASSES), expanded here
 from the config alone so that planning runs nothing: one glass per (glass scheme, kernel, size),
@@ -27,8 +27,9 @@ from typing import Any
 
 import yaml
 
-from cost_model import (CALIBRATION, GLASS, ROOT, TESTS, Cost, CostError, CostModel, calibrate,
-                        step_counts_from)
+from pipelines.cost_model import (CALIBRATION, GLASS, ROOT, TESTS, Cost, CostError, CostModel, calibrate,
+                                  step_counts_from)
+from toolbox.atomic import write_text
 
 BASE = "base"
 PY_STAGE = "python jobs"
@@ -295,20 +296,18 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                             "source": args.parallel_source or "given on the command line"}
     if args.note:
         data["notes"] = args.note
-    data["command"] = "/usr/bin/python3 pipelines/cost_model.py " + " ".join(
+    data["command"] = "/usr/bin/python3 -m pipelines.cost_model " + " ".join(
         shlex.quote(a) for a in args.argv)
     text = json.dumps(data, indent=1) + "\n"
     CostModel(data, str(out))  # refuse to write a calibration the model cannot use
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(out)
+    write_text(out, text)
     print(f"calibrate: {len(data['runs'])} runs, {len(data['glasses'])} glasses, "
           f"{len(data['python_jobs'])} python jobs -> {out}")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pipelines/cost_model.py", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python3 -m pipelines.cost_model", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("plan", help="the cost plan of a study config")

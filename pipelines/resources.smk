@@ -11,9 +11,8 @@
 import sys as _sys
 from types import SimpleNamespace as _NS
 
-_sys.path.insert(0, str(ROOT / "pipelines"))
-from cost_model import RUNTIME_SLACK_MIN, Cost, CostError, CostModel  # noqa: E402
-from cost_plan import StudyPlan, threads_for, tile_spec  # noqa: E402
+from pipelines.cost_model import RUNTIME_SLACK_MIN, Cost, CostError, CostModel
+from pipelines.cost_plan import StudyPlan, threads_for, tile_spec
 
 COST_CALIBRATION = _repo_path(CFG.get("cost_calibration") or "configs/cost_calibration.json")
 TILE = tile_spec(CFG)

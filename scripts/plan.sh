@@ -7,4 +7,4 @@
 #                        [--local-cores 2] [--glass both|config|faithful|tiled] [--json]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-exec /usr/bin/python3 "$ROOT/pipelines/cost_model.py" plan "$@"
+PYTHONPATH="$ROOT${PYTHONPATH:+:$PYTHONPATH}" exec /usr/bin/python3 -m pipelines.cost_model plan "$@"

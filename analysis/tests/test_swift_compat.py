@@ -29,11 +29,12 @@ from ics.grid import make_grid
 from ics.hdf5_ic import write_ic
 from ics.sedov import make_sedov
 from ics.sod import make_sod
+from toolbox import engine
 
 REPO = Path(__file__).resolve().parents[2]
 ARENA = REPO / "build" / "bin" / "arena"
 SWIFT_FILES = REPO / "engine" / "tests" / "data" / "swift"
-SCHEMES = ("du", "da", "pu", "anarchy-pu", "gizmo-mfm", "gizmo-mfv")
+SCHEMES = engine.schemes(ARENA)  # `arena list`, else configs/schemes/*.yaml
 
 pytestmark = pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)")
 

@@ -2,17 +2,12 @@
 from __future__ import annotations
 
 import os
-import sys
 
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-if REPO not in sys.path:
-    sys.path.insert(0, REPO)
-
-from ics.grid import make_grid  # noqa: E402
-from ics.hdf5_ic import ParticleSet, write_ic  # noqa: E402
+from ics.grid import make_grid
+from ics.hdf5_ic import ParticleSet, write_ic
 
 
 def make_glass_file(directory: str, n_side: int, velocity: float = 0.0, seed: int = 1) -> str:

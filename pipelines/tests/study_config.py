@@ -1,13 +1,27 @@
-"""A private copy of a study config for the pipeline tests (shared by test_pipeline and test_slurm)."""
+"""What the pipeline tests share: a private copy of a study config, and Snakemake on it."""
 
 from __future__ import annotations
 
 import shutil
+import subprocess
 from pathlib import Path
 
 import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
+ARENA = ROOT / "build" / "bin" / "arena"  # scripts/test.sh builds it before the Python suites
+SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
+
+
+def snakemake_cmd(workdir: Path, configfile: Path, *args: str) -> list[str]:
+    """The study's Snakefile on ``configfile``, its results and logs in ``workdir``."""
+    return [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir),
+            "--configfile", str(configfile), *args]
+
+
+def snakemake(workdir: Path, configfile: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
+    return subprocess.run(snakemake_cmd(workdir, configfile, *args), capture_output=True, text=True,
+                          timeout=timeout, cwd=workdir)
 
 
 def private_config(tmp: Path, name: str, **changes) -> Path:

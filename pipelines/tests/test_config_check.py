@@ -13,11 +13,12 @@ import pytest
 import yaml
 
 from pipelines import config_check
+from toolbox import engine
 
 ROOT = Path(__file__).resolve().parents[2]
 ARENA = ROOT / "build" / "bin" / "arena"
 SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
-SCHEMES = ("du", "da", "pu", "anarchy-pu", "gizmo-mfm", "gizmo-mfv")
+SCHEMES = engine.schemes(ARENA)  # `arena list`, else configs/schemes/*.yaml
 KERNELS = ("cubic-spline", "quintic-spline", "wendland-c2")
 
 

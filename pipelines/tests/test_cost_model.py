@@ -8,16 +8,14 @@ import re
 import shutil
 import statistics
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "pipelines"))
+from pipelines.cost_model import CALIBRATION, CostModel, step_floor
+from pipelines.cost_plan import StudyPlan, _load_config, threads_for
 
-from cost_model import CALIBRATION, CostModel, step_floor  # noqa: E402
-from cost_plan import StudyPlan, _load_config, threads_for  # noqa: E402
+ROOT = Path(__file__).resolve().parents[2]
 
 CALIB = json.loads(CALIBRATION.read_text())
 MODEL = CostModel(CALIB)

@@ -36,11 +36,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from study_config import private_config as _private_config
+from study_config import ARENA, ROOT, private_config as _private_config, snakemake_cmd as _snakemake_cmd
 
-ROOT = Path(__file__).resolve().parents[2]
-ARENA = ROOT / "build" / "bin" / "arena"
-SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
 CLUSTER_SCRIPT = ROOT / "scripts" / "slurm" / "local_cluster.sh"
 PROFILE = ROOT / "profiles" / "slurm"
 SBIN = os.pathsep.join([os.environ.get("PATH", ""), "/usr/sbin", "/sbin"])
@@ -56,11 +53,6 @@ pytestmark = [
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def _snakemake_cmd(workdir: Path, configfile: Path, *args: str) -> list[str]:
-    return [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir),
-            "--configfile", str(configfile), *args]
 
 
 def _scontrol_job(env: dict, jobid: str) -> dict[str, str]:

@@ -11,30 +11,15 @@ from __future__ import annotations
 import csv
 import json
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
-import yaml
-
-ROOT = Path(__file__).resolve().parents[2]
-SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
-ARENA = ROOT / "build" / "bin" / "arena"  # scripts/test.sh builds it before the Python suites
-
-
-def _snakemake(workdir: Path, configfile: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
-    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir),
-           "--configfile", str(configfile), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir)
+from study_config import ARENA, ROOT, private_config, snakemake as _snakemake
 
 
 def _config(tmp: Path, name: str) -> Path:
-    cfg = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
-    cfg["engine"] = {"build": False, "binary": str(ARENA), "stamp": "version"}
-    path = tmp / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return path
+    return private_config(tmp, name, engine={"build": False, "binary": str(ARENA), "stamp": "version"})
 
 
 @pytest.fixture(scope="module")
