@@ -1,12 +1,15 @@
 # Stage "build": the engine binary (cmake), and the engine version stamp the other stages depend on.
 #
-# The build rule exists only when the binary is missing or older than an engine source (decided
-# here, by mtime): Snakemake's metadata triggers (a new header in the set of inputs, an edited
-# rule) would otherwise plan a build that changes nothing, and an invocation that builds cannot
-# replan the runs behind it (the Snakefile's onsuccess says so). Nothing downstream depends on
-# the binary's mtime (it is an `ancient` input, for ordering only); they depend on
-# results/<study>/engine.version, which changes only when the engine sources' content (or, with
-# engine.stamp: hash, the binary's SHA-256) changes. See common.smk.
+# The build rule exists only when the binary is missing or was built from other sources than the
+# current ones, by content (its build record, build/bin/arena.sources, written by
+# scripts/build.sh and by this rule; toolbox/engine.py): a commit of the README, a checkout or a
+# `touch` that leaves the engine's sources as they were plans no build, and Snakemake's metadata
+# triggers (a new header in the set of inputs, an edited rule) cannot plan a build that changes
+# nothing, which matters because an invocation that builds cannot replan the runs behind it (the
+# Snakefile's onsuccess says so). Nothing downstream depends on the binary's mtime (it is an
+# `ancient` input, for ordering only); they depend on results/<study>/engine.version, which
+# changes only when the engine sources' content (or, with engine.stamp: hash, the binary's
+# SHA-256) changes. See common.smk.
 
 if as_bool(CFG["engine"].get("build", True)) and engine_outdated():
 
@@ -26,10 +29,12 @@ if as_bool(CFG["engine"].get("build", True)) and engine_outdated():
         params:
             root=lambda w: str(ROOT),  # the source tree (a function: it is the inputs' prefix)
         shell:
-            # touch: a source that no engine target compiles must not leave the binary "older
-            # than its inputs" (the rule would then be planned again at every invocation).
-            "(cmake -S {params.root} -B {params.root}/build && "
-            " cmake --build {params.root}/build -j{threads} --target arena && touch {output}) > {log} 2>&1"
+            # The digest is taken before the build, so that a source edited while it compiles
+            # leaves the record stale (the next invocation builds again).
+            "(digest=$(python3 -m toolbox.engine digest --root {params.root}) && "
+            " cmake -S {params.root} -B {params.root}/build && "
+            " cmake --build {params.root}/build -j{threads} --target arena && "
+            " python3 -m toolbox.engine record --binary {output} --digest $digest) > {log} 2>&1"
 
 
 rule engine_version:

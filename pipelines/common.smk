@@ -333,11 +333,9 @@ ENGINE_SOURCES = [str(p) for p in engine.engine_sources(ROOT)]  # the files the 
 
 
 def engine_outdated():
-    binary = Path(ARENA)
-    if not binary.exists():
-        return True
-    built = binary.stat().st_mtime
-    return any(Path(source).stat().st_mtime > built for source in ENGINE_SOURCES)
+    """Whether the binary is missing or its build record (<binary>.sources, written by
+    scripts/build.sh and the build rule) names other sources than the current ones, by content."""
+    return not engine.built_from_sources(ARENA, ROOT)
 
 
 # -- glass (pipelines/glass.smk)

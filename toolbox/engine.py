@@ -1,20 +1,31 @@
 """The engine as the Python side sees it: its binary, the schemes and kernels it runs
-(``arena list``), and the study's engine stamp.
+(``arena list``), the study's engine stamp and the binary's build record.
 
 The stamp (results/<study>/engine.version, the input every engine-running rule depends on) is
 made from the *content* of the engine sources (:func:`engine_sources`), not from the git commit:
 a commit that touches only the README, the docs or the Python side changes nothing in it, so it
 reruns nothing, while an uncommitted edit of an engine source changes it at once, so it reruns
 every run the engine affects. With ``mode="hash"`` the SHA-256 of the binary is added (for a
-binary built elsewhere, or with other compiler flags, than the sources say).
+binary built elsewhere, or with other compiler flags, than the sources say). The file also says
+at which commit that content was first stamped, with ``-dirty`` if the engine's sources differed
+from it (as ``arena --version`` says); that line is provenance and reruns nothing.
+
+The build record (``<binary>.sources``, written by scripts/build.sh and the pipeline's build
+rule) holds the digest of the sources a successful build started from, so the pipeline plans a
+build only when the sources' content has changed since (:func:`built_from_sources`).
+
+    /usr/bin/python3 -m toolbox.engine digest            # the sources' digest
+    /usr/bin/python3 -m toolbox.engine record --binary build/bin/arena --digest D
 """
 
 from __future__ import annotations
 
+import argparse
 import functools
 import hashlib
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 from toolbox.atomic import write_text
@@ -114,13 +125,74 @@ def stamp_text(binary: str | os.PathLike[str] | None = None, mode: str = "source
     return text
 
 
+FIRST_STAMPED = "first stamped at commit "
+
+
+def engine_commit(root: str | os.PathLike[str] = ROOT) -> str:
+    """The commit as ``arena --version`` names it (engine/cmake/write_version.cmake): 12 hex
+    digits, ``-dirty`` when engine/ or CMakeLists.txt differ from it; "unknown" outside git."""
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
+                                  timeout=30).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+    commit = git("rev-parse", "--short=12", "HEAD")
+    if not commit:
+        return "unknown"
+    return commit + ("-dirty" if git("status", "--porcelain", "--", "engine", "CMakeLists.txt") else "")
+
+
 def refresh_stamp(path: str | os.PathLike[str], binary: str | os.PathLike[str] | None = None,
                   mode: str = "sources", root: str | os.PathLike[str] = ROOT) -> tuple[str, bool]:
-    """Rewrite the stamp file only if its text changed (its mtime then moves only when the
-    engine does); returns (text, whether it was written)."""
-    text = stamp_text(binary, mode, root)
+    """Rewrite the stamp file only if its :func:`stamp_text` changed (its mtime then moves only
+    when the engine does), adding the commit it was first stamped at; returns (the file's text,
+    whether it was written)."""
+    key = stamp_text(binary, mode, root)
     stamp = Path(path)
-    if stamp.exists() and stamp.read_text(encoding="utf-8") == text:
-        return text, False
+    if stamp.exists():
+        old = stamp.read_text(encoding="utf-8")
+        if "".join(line for line in old.splitlines(keepends=True) if not line.startswith(FIRST_STAMPED)) == key:
+            return old, False
+    text = f"{key}{FIRST_STAMPED}{engine_commit(root)}\n"
     write_text(stamp, text)
     return text, True
+
+
+# --------------------------------------------------------------------------- the build record
+def build_record(binary: str | os.PathLike[str]) -> Path:
+    """Where the digest of the sources ``binary`` was built from is kept: ``<binary>.sources``."""
+    return Path(f"{os.fspath(binary)}.sources")
+
+
+def record_build(binary: str | os.PathLike[str], digest: str) -> None:
+    """After a successful build: ``binary`` holds the sources whose digest (taken before the
+    build started, so that an edit during the build counts as not built) is ``digest``."""
+    write_text(build_record(binary), f"{digest}\n")
+
+
+def built_from_sources(binary: str | os.PathLike[str], root: str | os.PathLike[str] = ROOT) -> bool:
+    """Whether ``binary`` exists and its build record names the current sources' digest."""
+    record = build_record(binary)
+    return (Path(binary).exists() and record.exists()
+            and record.read_text(encoding="utf-8").strip() == sources_digest(root))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python3 -m toolbox.engine", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("digest", help="print the engine sources' digest")
+    p.add_argument("--root", default=str(ROOT), help="the repository (default: this one)")
+    p = sub.add_parser("record", help="write the build record of a binary just built")
+    p.add_argument("--binary", required=True)
+    p.add_argument("--digest", required=True, help="the digest printed before the build started")
+    args = parser.parse_args(argv)
+    if args.command == "digest":
+        print(sources_digest(args.root))
+    else:
+        record_build(args.binary, args.digest)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,8 +1,11 @@
-"""The study's engine stamp comes from the engine sources' content (toolbox/engine.py): a commit
-that changes no engine source leaves it alone, an uncommitted engine edit changes it."""
+"""The study's engine stamp and the binary's build record come from the engine sources' content
+(toolbox/engine.py, scripts/build.sh): a commit that changes no engine source leaves both alone,
+an uncommitted engine edit changes the stamp and makes the record stale."""
 
 from __future__ import annotations
 
+import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -16,6 +19,11 @@ ROOT = Path(__file__).resolve().parents[2]
 def _git(repo: Path, *args: str) -> None:
     subprocess.run(["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@t", *args],
                    check=True, capture_output=True)
+
+
+def _head(repo: Path) -> str:
+    return subprocess.run(["git", "-C", str(repo), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                          text=True, check=True).stdout.strip()
 
 
 @pytest.fixture
@@ -87,3 +95,58 @@ def test_the_repository_stamp_covers_its_engine_sources():
     sources = {p.relative_to(ROOT).as_posix() for p in engine.engine_sources(ROOT)}
     assert {"CMakeLists.txt", "engine/CMakeLists.txt", "engine/src/main.cpp"} <= sources
     assert not any(s.startswith(("engine/tests/", "docs/", "README")) for s in sources)
+
+
+def test_a_readme_commit_rewrites_no_stamp_and_an_engine_edit_does_with_its_dirty_flag(repo, tmp_path):
+    stamp = tmp_path / "study" / "engine.version"
+    text, written = engine.refresh_stamp(stamp, root=repo)
+    assert written and text.endswith(f"first stamped at commit {_head(repo)}\n")
+    mtime = stamp.stat().st_mtime_ns
+    (repo / "README.md").write_text("# arena, reworded\n")
+    _git(repo, "commit", "-qam", "README only")
+    assert engine.refresh_stamp(stamp, root=repo) == (text, False) and stamp.stat().st_mtime_ns == mtime
+    (repo / "engine" / "src" / "main.cpp").write_text("int main() { return 1; }\n")
+    edited, written = engine.refresh_stamp(stamp, root=repo)
+    assert written and edited != text and edited.endswith(f"first stamped at commit {_head(repo)}-dirty\n")
+    # Committing the edit changes no engine content: nothing to rerun, the stamp stays as it is.
+    _git(repo, "commit", "-qam", "engine edit")
+    assert engine.refresh_stamp(stamp, root=repo) == (edited, False)
+
+
+def test_a_stamp_without_the_provenance_line_is_kept(repo, tmp_path):
+    stamp = tmp_path / "engine.version"
+    stamp.write_text(engine.stamp_text(mode="sources", root=repo))  # as written before that line
+    assert engine.refresh_stamp(stamp, root=repo)[1] is False
+
+
+# A stand-in for cmake: `cmake --build DIR` links DIR/bin/arena only if it is missing.
+FAKE_CMAKE = """#!/bin/sh
+if [ "$1" = "--build" ]; then mkdir -p "$2/bin"; [ -e "$2/bin/arena" ] || echo built > "$2/bin/arena"; fi
+"""
+
+
+def test_build_sh_records_the_sources_it_built_so_only_an_engine_edit_asks_for_a_build(repo, tmp_path):
+    (repo / "scripts").mkdir()
+    shutil.copy2(ROOT / "scripts" / "build.sh", repo / "scripts" / "build.sh")
+    shutil.copytree(ROOT / "toolbox", repo / "toolbox", ignore=shutil.ignore_patterns("__pycache__"))
+    fake = tmp_path / "fakebin"
+    fake.mkdir()
+    (fake / "cmake").write_text(FAKE_CMAKE)
+    (fake / "cmake").chmod(0o755)
+    env = dict(os.environ, PATH=f"{fake}:{os.environ['PATH']}")
+    subprocess.run(["bash", str(repo / "scripts" / "build.sh")], env=env, check=True, capture_output=True)
+    binary = repo / "build" / "bin" / "arena"
+    assert engine.build_record(binary).read_text().strip() == engine.sources_digest(repo)
+    assert engine.built_from_sources(binary, repo)
+    # A source no target compiles, newer than the binary: no build (scripts/build.sh used to
+    # touch the binary for this); nor after a README commit.
+    os.utime(binary, (1, 1))
+    (repo / "README.md").write_text("# arena, reworded\n")
+    _git(repo, "commit", "-qam", "README only")
+    assert engine.built_from_sources(binary, repo)
+    (repo / "engine" / "src" / "sph" / "force.hpp").write_text("// force, edited\n")
+    assert not engine.built_from_sources(binary, repo)
+    subprocess.run(["bash", str(repo / "scripts" / "build.sh")], env=env, check=True, capture_output=True)
+    assert engine.built_from_sources(binary, repo) and binary.stat().st_mtime == 1  # no touch
+    binary.unlink()
+    assert not engine.built_from_sources(binary, repo)

@@ -29,23 +29,16 @@ from pathlib import Path
 
 import pytest
 import yaml
+from study_config import ARENA, ROOT, snakemake as _snakemake
 from study_config import private_config as _private_config
 
-ROOT = Path(__file__).resolve().parents[2]
-ARENA = ROOT / "build" / "bin" / "arena"
-SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
+from toolbox import engine
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 TINY_TIMEOUT = 1500  # seconds
 
 pytestmark = pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)")
 
-
-
-
-def _snakemake(workdir: Path, configfile: Path, *args: str, timeout: int = 600) -> subprocess.CompletedProcess:
-    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir),
-           "--configfile", str(configfile), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir)
 
 
 def _total_jobs(text: str) -> int:
@@ -339,12 +332,13 @@ def test_default_study_plans_every_available_scheme(tmp_path):
     assert _total_jobs(proc.stdout + proc.stderr) == sum(expected.values())
 
 
-def test_build_rule_only_when_the_binary_is_older_than_a_source(tmp_path):
-    # A copy of the binary whose mtime the test controls; the dry runs never build anything.
-    # (A fresh private directory has no Snakemake metadata, so this checks the mtime rule, not the
-    # metadata triggers that pipelines/build.smk also keeps away from the build rule.)
+def test_build_rule_only_when_the_sources_changed_since_the_build(tmp_path):
+    # A copy of the binary and its build record (<binary>.sources, which scripts/build.sh and the
+    # build rule write), both under the test's control; the dry runs never build anything. The
+    # copy is older than every engine source, as after a `touch` or a checkout of the same content.
     binary = tmp_path / "arena"
     shutil.copy2(ARENA, binary)
+    os.utime(binary, (1, 1))
     config = _private_config(tmp_path, "tiny", engine={"build": True, "binary": str(binary), "stamp": "version"})
 
     def planned_rules():
@@ -353,9 +347,9 @@ def test_build_rule_only_when_the_binary_is_older_than_a_source(tmp_path):
         return {rule for rule, _ in _planned_jobs(proc.stdout + proc.stderr)} | set(
             re.findall(r"^(\w+)\s+\d+\s+\d+\s+\d+\s*$", (proc.stdout + proc.stderr).split("Job stats:")[-1], re.M))
 
-    newest_source = max(p.stat().st_mtime for p in (ROOT / "engine" / "src").rglob("*") if p.is_file())
-    os.utime(binary, (newest_source + 60, newest_source + 60))
+    assert "build" in planned_rules()  # no record: what it was built from is unknown
+    engine.record_build(binary, engine.sources_digest(ROOT))
     fresh = planned_rules()
     assert "build" not in fresh and "run" in fresh, fresh
-    os.utime(binary, (newest_source - 60, newest_source - 60))
+    engine.record_build(binary, "0" * 64)  # built from other sources
     assert "build" in planned_rules()
