@@ -9,6 +9,8 @@ import pytest
 from ics.grid import make_grid
 from ics.hdf5_ic import ParticleSet, write_ic
 
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
 
 def make_glass_file(directory: str, n_side: int, velocity: float = 0.0, seed: int = 1) -> str:
     """Write a jittered lattice (optionally with random velocities of rms ~ velocity)."""
