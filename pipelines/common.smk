@@ -1,7 +1,7 @@
 # Shared helpers of the study pipeline: the configuration, the list of runs, paths, the engine stamp.
 #
 # Everything here runs when Snakemake parses the workflow (also for `snakemake -n`). The only side
-# effect is the engine version stamp (see `refresh_engine_stamp`).
+# effect is the engine version stamp (see `engine.refresh_stamp` below).
 
 import os
 import shlex
