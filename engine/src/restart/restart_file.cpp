@@ -105,4 +105,11 @@ RestartReader read_restart(const std::string& dir) {
   throw InputError(dir + ": no complete restart file (restart.bin or restart.prev.bin)");
 }
 
+void remove_restarts(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const char* name : {"restart.bin", "restart.prev.bin", "restart.bin.tmp"}) fs::remove(fs::path(dir) / name, ec);
+  if (fs::is_directory(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+}
+
 }  // namespace arena

@@ -79,5 +79,8 @@ class RestartReader {
 void write_restart(const std::string& dir, const RestartWriter& writer);
 // The newest complete and intact file of DIR; throws InputError naming DIR if there is none.
 RestartReader read_restart(const std::string& dir);
+// The files of a finished run (restart.bin, restart.prev.bin, a partial restart.bin.tmp), and DIR
+// if that leaves it empty; a file that cannot be removed is left.
+void remove_restarts(const std::string& dir);
 
 }  // namespace arena

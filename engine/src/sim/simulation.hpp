@@ -10,12 +10,12 @@
 //   io/snapshot_schedule.hpp         when snapshots are due; io/snapshot_fields.hpp what they hold
 //   diagnostics/statistics.hpp       statistics.txt and the conservation bounds
 //   diagnostics/health.hpp           the checks of every step and the last good state
+//   sim/run_clock.hpp                wall time, progress lines, when restart files are due
 // A scheme only supplies per-particle and per-pair functions (see hydro/scheme_concept.hpp).
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -39,6 +39,7 @@
 #include "restart/termination.hpp"
 #include "sim/density_loop.hpp"
 #include "sim/force_loop.hpp"
+#include "sim/run_clock.hpp"
 #include "sim/run_config.hpp"
 #include "time/stepper.hpp"
 
@@ -57,7 +58,8 @@ class Simulation {
         search_(ic.box, list_scale(config_)),
         stepper_(config_),
         schedule_(config_, stepper_.timeline()),
-        statistics_(config_) {
+        statistics_(config_),
+        clock_(config_) {
     parts_.resize(ic.x.size());
     for (std::size_t i = 0; i < parts_.size(); ++i) {
       Part& p = parts_[i];
@@ -88,38 +90,38 @@ class Simulation {
   // diagnostics, and Interrupted after SIGTERM, SIGINT or SIGHUP, once the restart file is written.
   void run() {
     std::filesystem::create_directories(config_.output_dir);
-    const auto start = clock::now();
+    clock_.start();
     try {
       if (resumed_)
         statistics_.resume(config_.output_dir + "/statistics.txt");
       else
         initialise();
-      last_restart_ = clock::now();
+      clock_.restart_interval_from_now();
       while (!finished()) {
         step();
         if (termination_requested()) {
-          if (!finished()) write_restart_file(start);
+          if (!finished()) write_restart_file();
           throw Interrupted(std::string("stopped by ") + termination_signal_name() +
                             " at t = " + format_number(time()) + " after step " + std::to_string(summary_.steps) +
                             "; continue with: arena run --restart " + config_.restart_dir);
         }
-        if (!finished() && restart_due()) write_restart_file(start);
+        if (!finished() && clock_.restart_due()) write_restart_file();
       }
     } catch (const NumericalError& e) {
-      end_summary("failed", e.what(), start);
+      clock_.close(summary_, "failed", e.what(), time());
       write_failure_snapshots();
       write_run_summary(config_.output_dir + "/run_summary.json", summary_);
       throw;
     } catch (const Interrupted& e) {
-      end_summary("interrupted", e.what(), start);
+      clock_.close(summary_, "interrupted", e.what(), time());
       write_run_summary(config_.output_dir + "/run_summary.json", summary_);
       throw;
     }
     statistics_.close();
-    end_summary("ok", "", start);
+    clock_.close(summary_, "ok", "", time());
     write_run_summary(config_.output_dir + "/run_summary.json", summary_);
-    log_closing_summary();
-    if (config_.restarts && !config_.restart_keep) remove_restart_files();
+    RunClock::log_done(summary_, config_.output_dir);
+    if (config_.restarts && !config_.restart_keep) remove_restarts(config_.restart_dir);
   }
 
   // The t = 0 evaluation of docs/physics.md 3.2: everyone in bin 0, densities, forces, first steps.
@@ -155,7 +157,8 @@ class Simulation {
       drift_all(ti_next);
       write_snapshot(config_.time_end);
     }
-    log_progress();
+    clock_.log_progress(summary_, time(), stepper_.active_count(),
+                        static_cast<double>(stepper_.now()) / static_cast<double>(max_ticks), finished());
   }
 
   // ---- restart files (issue 8) ----------------------------------------------------------------
@@ -197,7 +200,7 @@ class Simulation {
     stepper_.index_leaves(search_.tree(), parts_);
     schedule_.restore(in);
     statistics_.restore(in);
-    wall_before_ = restore_counters(in, summary_);
+    clock_.continued_after(restore_counters(in, summary_));
     if (in.get<bool>() != gravity_.has_value()) fail("Gravity.enabled differs from the interrupted run");
     if (gravity_) gravity_->restore(in);
     summary_.num_particles = parts_.size();
@@ -205,8 +208,6 @@ class Simulation {
   }
 
  private:
-  using clock = std::chrono::steady_clock;
-
   // In a periodic box a support must stay below half the period (one nearest image per pair).
   static RunConfig with_h_max_for(RunConfig config, const Box& box) {
     if (box.periodic) {
@@ -356,59 +357,14 @@ class Simulation {
     write_snapshot_file(base + "_last_good.hdf5", time());
   }
 
-  // ---- restart files and the run's record -----------------------------------------------------
-  bool restart_due() const {
-    return config_.restarts &&
-           clock::now() - last_restart_ >= std::chrono::duration<double>(config_.restart_delta_wall_seconds);
-  }
-
-  void write_restart_file(clock::time_point start) {
-    const auto t0 = omp_get_wtime();
+  // ---- restart files ---------------------------------------------------------------------------
+  void write_restart_file() {
+    const auto start = omp_get_wtime();
     RestartWriter out;
-    save_state(out, wall_before_ + std::chrono::duration<double>(clock::now() - start).count());
+    save_state(out, clock_.wall_seconds());
     write_restart(config_.restart_dir, out);
-    last_restart_ = clock::now();
-    phase("restart") += omp_get_wtime() - t0;
-  }
-
-  void remove_restart_files() const {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    for (const char* name : {"restart.bin", "restart.prev.bin", "restart.bin.tmp"})
-      fs::remove(fs::path(config_.restart_dir) / name, ec);
-    if (fs::is_directory(config_.restart_dir, ec) && fs::is_empty(config_.restart_dir, ec))
-      fs::remove(config_.restart_dir, ec);
-  }
-
-  void log_progress() {
-    const auto now = clock::now();
-    // Every few seconds: a long run's log shows it is alive without a line per step.
-    if (!finished() && now - last_log_ < std::chrono::seconds(5)) return;
-    last_log_ = now;
-    const double fraction = static_cast<double>(stepper_.now()) / static_cast<double>(max_ticks);
-    const double wall = std::chrono::duration<double>(now - run_start_).count();
-    spdlog::info("step {:6d}  t = {:.6g}  active {:7d}  wall {:7.2f} s  {:5.1f} %  ETA {:.0f} s", summary_.steps,
-                 time(), stepper_.active_count(), wall, 100 * fraction,
-                 fraction > 0 ? wall * (1 - fraction) / fraction : 0.0);
-  }
-
-  void end_summary(const char* status, const std::string& reason, clock::time_point start) {
-    summary_.status = status;
-    summary_.reason = reason;
-    summary_.wall_seconds = wall_before_ + std::chrono::duration<double>(clock::now() - start).count();
-    summary_.pair_interactions = summary_.density_pairs + summary_.force_pairs;
-    summary_.peak_memory_mb = peak_memory_mb();
-    summary_.time_reached = time();
-  }
-
-  // The line a user reads last: what the run did, how fast, what it wrote.
-  void log_closing_summary() const {
-    const double wall = summary_.wall_seconds;
-    spdlog::info(
-        "done: {} steps, wall {:.2f} s, {:.3g} particle updates/s, peak memory {:.0f} MB, {} snapshots + "
-        "run_summary.json, statistics.txt in {}",
-        summary_.steps, wall, wall > 0 ? summary_.particle_updates / wall : 0.0, summary_.peak_memory_mb,
-        summary_.snapshots.size(), config_.output_dir);
+    clock_.restart_interval_from_now();
+    phase("restart") += omp_get_wtime() - start;
   }
 
   double& phase(const char* name) { return summary_.phases[name]; }
@@ -426,9 +382,8 @@ class Simulation {
   Statistics<S> statistics_;
   LastGood<Part> last_good_;
   RunSummary summary_;
-  clock::time_point run_start_ = clock::now(), last_log_ = clock::now(), last_restart_ = clock::now();
+  RunClock clock_;
   bool resumed_ = false;
-  double wall_before_ = 0;  // wall seconds of the run before its restart
 };
 
 }  // namespace arena
