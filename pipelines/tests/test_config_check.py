@@ -5,19 +5,14 @@ from __future__ import annotations
 
 import json
 import resource
-import shutil
-import subprocess
-from pathlib import Path
 
 import pytest
 import yaml
+from study_config import ARENA, ROOT, snakemake
 
 from pipelines import config_check
 from toolbox import engine
 
-ROOT = Path(__file__).resolve().parents[2]
-ARENA = ROOT / "build" / "bin" / "arena"
-SNAKEMAKE = shutil.which("snakemake") or "/usr/bin/snakemake"
 SCHEMES = engine.schemes(ARENA)  # `arena list`, else configs/schemes/*.yaml
 KERNELS = ("cubic-spline", "quintic-spline", "wendland-c2")
 
@@ -84,9 +79,7 @@ def test_snakemake_refuses_a_bad_config_before_any_job(tmp_path, override, key):
     """One line on stderr, exit 1, nothing planned or written, and (in CPU time, which the load
     of a shared machine does not inflate) well under two seconds, Snakemake's start included."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    proc = subprocess.run([SNAKEMAKE, "-n", "-s", str(ROOT / "Snakefile"), "--directory", str(tmp_path),
-                           "--configfile", str(ROOT / "configs" / "tiny.yaml"), "--config", override],
-                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    proc = snakemake(tmp_path, ROOT / "configs" / "tiny.yaml", "-n", "--config", override, timeout=120)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     assert proc.returncode == 1
@@ -101,9 +94,7 @@ def test_snakemake_refuses_a_bad_config_before_any_job(tmp_path, override, key):
 def test_snakemake_lint_gives_only_the_conda_advice(tmp_path, name):
     """Debian's packages are the environment (pipelines/README.md), so no rule names a conda
     environment; every other lint of Snakemake's is fixed, for the study and the stress rules."""
-    proc = subprocess.run([SNAKEMAKE, "--lint", "json", "-s", str(ROOT / "Snakefile"), "--directory",
-                           str(tmp_path), "--configfile", str(ROOT / "configs" / f"{name}.yaml")],
-                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    proc = snakemake(tmp_path, ROOT / "configs" / f"{name}.yaml", "--lint", "json", timeout=300)
     lints = json.loads(proc.stdout)
     titles = {lint["title"] for kind in lints.values() for item in kind for lint in item["lints"]}
     assert titles == {"Specify a conda environment or container for each rule."}, titles
