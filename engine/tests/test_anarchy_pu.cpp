@@ -239,6 +239,63 @@ TEST(AnarchyPu, DiffusionSpeedOptionChangesOnlyTheDiffusionSpeed) {
   }
 }
 
+// SPH.viscosity_signal_speed: pair (docs/physics.md 2.4; stress/README.md, Noh) puts the pair's
+// own c_i + c_j - 3 mu_ij where the default puts the mean of the two gradient-loop maxima: the
+// same as the default with both maxima set to that pair speed, no viscosity for a receding pair
+// either way, and the pair's energy still balances.
+TEST(AnarchyPu, ViscositySignalSpeedOptionUsesThePairSpeed) {
+  const auto maxima = params_from("SPH: {diffusion_conservative_exchange: false}\n");
+  const auto pair = params_from("SPH: {diffusion_conservative_exchange: false, viscosity_signal_speed: pair}\n");
+  ASSERT_FALSE(maxima.viscosity_pair_speed);
+  ASSERT_TRUE(pair.viscosity_pair_speed);
+  EXPECT_THROW(params_from("SPH: {viscosity_signal_speed: fastest}\n"), InputError);
+  Part a, b;
+  a.m = 1.0, b.m = 0.7;
+  a.h = b.h = 0.2;
+  a.rho = 1.2, b.rho = 0.9;
+  a.u = 3.0, b.u = 1.0;
+  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
+  pu::update_sound_speed(a);
+  pu::update_sound_speed(b);
+  a.alpha = 1.2, b.alpha = 0.4;
+  a.balsara = 0.9, b.balsara = 0.6;
+  a.alpha_D = b.alpha_D = 0;
+  a.v_sig_grad = 14.0, b.v_sig_grad = 12.0;  // neighbourhood maxima above this pair's own speed
+  const Vec3 dx{0.1, 0.05, -0.02};
+  const double r = norm(dx);
+  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
+  auto rates = [&](const AnarchyPu::Params& params, double v_sig_grad_a, double v_sig_grad_b, Part& i, Part& j) {
+    i = a, j = b;
+    i.v_sig_grad = v_sig_grad_a, j.v_sig_grad = v_sig_grad_b;
+    AnarchyPu::force_reset(i);
+    AnarchyPu::force_reset(j);
+    AnarchyPu::force_pair(i, j, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
+    AnarchyPu::force_pair(j, i, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  };
+  for (const Vec3 v_ab : {Vec3{-2.0, -0.4, 0.3}, Vec3{0.5, -0.1, 0}}) {  // approaching, receding
+    a.v = v_ab, b.v = {};
+    const double mu = std::min(dot(v_ab, dx), 0.0) / r, pair_speed = a.c + b.c - 3.0 * mu;
+    Part a1, b1, a2, b2, a3, b3;
+    rates(pair, a.v_sig_grad, b.v_sig_grad, a1, b1);
+    rates(maxima, pair_speed, pair_speed, a2, b2);
+    rates(maxima, a.v_sig_grad, b.v_sig_grad, a3, b3);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(a1.a_hydro[c], a2.a_hydro[c], 1e-14 * norm(a2.a_hydro));
+      EXPECT_NEAR(b1.a_hydro[c], b2.a_hydro[c], 1e-14 * norm(b2.a_hydro));
+    }
+    EXPECT_NEAR(a1.du_dt, a2.du_dt, 1e-14 * std::abs(a2.du_dt));
+    const double energy_rate = a1.m * (a1.du_dt + dot(a1.v, a1.a_hydro)) + b1.m * (b1.du_dt + dot(b1.v, b1.a_hydro));
+    EXPECT_NEAR(energy_rate, 0.0, 1e-12 * std::abs(a1.m * a1.du_dt));
+    if (mu < 0) {
+      ASSERT_LT(pair_speed, 0.5 * (a.v_sig_grad + b.v_sig_grad));
+      EXPECT_LT(a1.du_dt, a3.du_dt) << "less viscous heating with the smaller speed";
+    } else {
+      EXPECT_EQ(a1.a_hydro.x, a3.a_hydro.x) << "no viscosity for a receding pair";
+      EXPECT_EQ(a1.du_dt, a3.du_dt);
+    }
+  }
+}
+
 // SPH.pressure_bar_drift (docs/physics.md 2.3): the default "u_ratio" drift scales P-bar by
 // u_new / u_old on top of the density factor, diffusion's share of the predicted u included, so
 // that u / P-bar and the sound speed follow the prediction; "density" scales it with rho only.

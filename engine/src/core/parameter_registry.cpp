@@ -51,6 +51,9 @@ const std::vector<ParameterSpec>& parameter_registry() {
       {"SPH", "diffusion_speed", T::string, "mu",
        "anarchy-pu: diffusion speed v_D = max(c_i + c_j + `mu`_ij, 0), or `swift2019`: c_i + c_j + v_ij.x_ij "
        "(the code the paper ran; docs/physics.md 2.4)"},
+      {"SPH", "viscosity_signal_speed", T::string, "gradient_max",
+       "anarchy-pu: the viscosity's v_sig: mean of the two gradient-loop neighbourhood maxima (`gradient_max`, "
+       "SWIFT's) or the pair's c_i + c_j - 3 mu_ij (`pair`, PU's); Noh: stress/README.md"},
 
       {"Gizmo", "cell_limiter", T::boolean, "true",
        "gizmo-mfm, gizmo-mfv: the cell slope limiter "

@@ -64,6 +64,10 @@ struct Params {
   // or SWIFT@2019's max(c_i + c_j + v_ij . x_ij, 0) ("swift2019", the code the paper ran: a
   // velocity plus a velocity times a length, fixed since).
   bool diffusion_speed_2019 = false;
+  // SPH.viscosity_signal_speed (docs/physics.md 2.4): the viscosity's v_sig is the mean of the two
+  // gradient-loop neighbourhood maxima ("gradient_max", SWIFT's AnarchyPU runner_iact_force) or
+  // the pair's own c_i + c_j - 3 mu_ij ("pair", PU's form). Measured on Noh: stress/README.md.
+  bool viscosity_pair_speed = false;
 };
 
 // gamma_K of the kernel named in Scheme.kernel (the switches need H, prepare_force only gets h).
@@ -128,6 +132,10 @@ struct AnarchyPu : PressureEnergy {
     if (speed != "mu" && speed != "swift2019")
       throw InputError(file.path() + ": SPH.diffusion_speed must be mu or swift2019, not '" + speed + "'");
     params.diffusion_speed_2019 = speed == "swift2019";
+    const std::string v_sig = file.get_string("SPH.viscosity_signal_speed", "gradient_max");
+    if (v_sig != "gradient_max" && v_sig != "pair")
+      throw InputError(file.path() + ": SPH.viscosity_signal_speed must be gradient_max or pair, not '" + v_sig + "'");
+    params.viscosity_pair_speed = v_sig == "pair";
     // Same key and default as RunConfig::kernel (which has already read it), so the value agrees.
     params.kernel_gamma = anarchy::kernel_gamma_for(file.get_string("Scheme.kernel", "wendland-c2"));
     if (params.alpha_min > params.alpha_max || params.diffusion_alpha_min > params.diffusion_alpha_max)
@@ -201,7 +209,8 @@ struct AnarchyPu : PressureEnergy {
     const double dvdx = dot(v_ij, pair.dx);
     const double mu = std::min(dvdx, 0.0) * pair.r_inv;
     const double rho_sum_inv = 1.0 / (pi.rho + pj.rho);
-    const double v_sig_mean = 0.5 * (pi.v_sig_grad + pj.v_sig_grad);
+    const double v_sig_mean =
+        params.viscosity_pair_speed ? pi.c + pj.c - sph::viscosity_beta * mu : 0.5 * (pi.v_sig_grad + pj.v_sig_grad);
     const double nu = -0.25 * (pi.alpha + pj.alpha) * (pi.balsara + pj.balsara) * mu * v_sig_mean * rho_sum_inv;
     const double dW_sum = pair.dWi_dr + pair.dWj_dr;
     const double g_mean = 0.5 * dW_sum * pair.r_inv;
