@@ -15,8 +15,8 @@ targets=("$@")
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARENA_FUZZ=ON -DARENA_TESTS=OFF -DARENA_NATIVE=OFF \
   -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 ${ARENA_CMAKE_FLAGS:-} >/dev/null || exit 1
 cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}" || exit 1
-status=0
-for target in "${targets[@]}"; do
+fuzz_one() {  # fuzz_one TARGET: runs it from its seeds; fails on any finding
+  local target=$1
   seeds=engine/fuzz/corpus/$target
   corpus=build-fuzz/corpus/$target
   findings=build-fuzz/findings/$target
@@ -47,8 +47,19 @@ for target in "${targets[@]}"; do
       -rss_limit_mb=2048 -artifact_prefix="$findings/" -print_final_stats=1 2> "build-fuzz/$target.log"; then
     echo "fuzz.sh: $target FOUND A PROBLEM (build-fuzz/$target.log, $findings/):"
     grep -E "ERROR|SUMMARY|Test unit written|uncaught|deadly|breaks its promise" "build-fuzz/$target.log" | head -8
-    status=1
+    return 1
   fi
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "build-fuzz/$target.log" | sed "s/^/fuzz.sh: $target /"
+}
+# Each target is one single-threaded process: run side by side, the two timed ones take one
+# FUZZ_SECONDS slot on two cores instead of two slots (fuzz_ic_bytes only replays its corpus).
+pids=()
+for target in "${targets[@]}"; do
+  fuzz_one "$target" &
+  pids+=($!)
+done
+status=0
+for pid in "${pids[@]}"; do
+  wait "$pid" || status=1
 done
 exit $status

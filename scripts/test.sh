@@ -4,9 +4,9 @@
 # pipeline) and pyflakes over the Python packages, then the engine's suite again built with
 # AddressSanitizer and UndefinedBehaviorSanitizer into build-sanitize/ (any finding fails), there
 # without the tests labelled "slow" (whole runs of minutes that the Release pass has run; see
-# engine/CMakeLists.txt), then the readers' libFuzzer targets for 60 s each (scripts/fuzz.sh,
-# clang-14, build-fuzz/; any finding fails). ARENA_SKIP_SANITIZE=1 and ARENA_SKIP_FUZZ=1 skip
-# those steps. Each step prints its wall time.
+# engine/CMakeLists.txt), then the readers' libFuzzer targets for 60 s each, side by side
+# (scripts/fuzz.sh, clang-14, build-fuzz/; any finding fails). ARENA_SKIP_SANITIZE=1 and
+# ARENA_SKIP_FUZZ=1 skip those steps. Each step prints its wall and CPU time.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 failed=""
