@@ -1,12 +1,10 @@
 #pragma once
-// The health checks of every step (docs/physics.md pitfalls) and what a failure leaves behind.
-#include <omp.h>
-
+// The health checks of every step (docs/physics.md pitfalls). What a failure leaves behind of the
+// step before it: diagnostics/last_good.hpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -88,27 +86,5 @@ void check_health(const std::vector<typename S::Part>& parts, const std::vector<
     throw NumericalError("health check: " + std::to_string(at_h_max) +
                          " particles at h_max at t = " + format_number(t));
 }
-
-// The state the current step started from, for <base>_last_good.hdf5. Only the active particles
-// (and those the limiter wakes) change after the drift, so a copy of them, taken after the drift,
-// is that state at O(active) cost per step.
-template <class Part>
-class LastGood {
- public:
-  void remember(const std::vector<Part>& parts, const std::vector<std::uint32_t>& active) {
-    const auto n = static_cast<std::int64_t>(active.size());
-    copies_.resize(active.size());
-#pragma omp parallel for schedule(static)
-    for (std::int64_t k = 0; k < n; ++k) copies_[k] = {active[k], parts[active[k]]};
-  }
-  void add(std::uint32_t i, const Part& p) { copies_.emplace_back(i, p); }
-  // Puts the remembered particles back (the first copy of each wins).
-  void restore_into(std::vector<Part>& parts) const {
-    for (auto it = copies_.rbegin(); it != copies_.rend(); ++it) parts[it->first] = it->second;
-  }
-
- private:
-  std::vector<std::pair<std::uint32_t, Part>> copies_;
-};
 
 }  // namespace arena

@@ -135,23 +135,30 @@ class NeighbourSearch {
     current_leaves_.clear();
     all_current_ = false;
   }
-  // The leaves now drifted to this step's tick (by the caller), then refitted.
-  void drifted_to_now(const std::vector<std::int32_t>& leaves, const std::vector<Part>& parts) {
+  // `leaves` drifted to `ti` by the caller, then refitted: every leaf (to this step's tick or a
+  // snapshot's, before the next step starts), or stale leaves to this step's tick.
+  // `moved_far`: whether a particle of theirs moved far from the last build (see moved_far()).
+  void leaves_drifted(const std::vector<std::int32_t>& leaves, IntegerTime ti, bool moved_far,
+                      const std::vector<Part>& parts) {
+    needs_rebuild_ = needs_rebuild_ || moved_far;
+    if (leaves.size() == tree_.leaves().size()) {
+      std::fill(leaf_tick_.begin(), leaf_tick_.end(), ti);
+      all_current_ = true;
+      refit(parts);
+      if (ti == now_)
+        current_leaves_ = tree_.leaves();
+      else
+        current_leaves_.clear(), all_current_ = false;
+      return;
+    }
     for (const auto leaf : leaves) leaf_tick_[leaf] = now_;
     current_leaves_.insert(current_leaves_.end(), leaves.begin(), leaves.end());
     all_current_ = current_leaves_.size() == tree_.leaves().size();
     refit(parts);
   }
-  // Every leaf, drifted to `ti` by the caller (a snapshot tick or this step's).
-  void all_drifted_to(IntegerTime ti, const std::vector<Part>& parts) {
-    std::fill(leaf_tick_.begin(), leaf_tick_.end(), ti);
-    all_current_ = true;
-    refit(parts);
-    if (ti == now_)
-      current_leaves_ = tree_.leaves();
-    else  // a snapshot's tick, before the next step starts
-      current_leaves_.clear(), all_current_ = false;
-  }
+  // Any particle moved at most `displacement` more, drifted yet or not: that much of the Verlet
+  // lists' skin is used up.
+  void moved_at_most(double displacement) { list_drift_ += displacement; }
 
   // The stale leaves (not at this step's tick) that hold a particle within the reach of an active
   // leaf's particles: within search_margin x their H (the density loop's first gather), or within
@@ -184,11 +191,6 @@ class NeighbourSearch {
   // Whether a particle now at x moved far enough from the last build to need a new Morton order.
   bool moved_far(std::size_t i, const Vec3& x) const {
     return norm2(box_.nearest(x - x_at_build_[i])) > rebuild_distance2_;
-  }
-  // After a drift: the largest displacement of any particle in it, and whether any moved far.
-  void drifted(double max_displacement, bool moved) {
-    list_drift_ += max_displacement;
-    needs_rebuild_ = needs_rebuild_ || moved;
   }
 
   // ---- neighbour source: Verlet lists or tree walks -------------------------------------------

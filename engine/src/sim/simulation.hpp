@@ -26,6 +26,7 @@
 #include "core/version.hpp"
 #include "diagnostics/format_number.hpp"
 #include "diagnostics/health.hpp"
+#include "diagnostics/last_good.hpp"
 #include "diagnostics/run_summary.hpp"
 #include "diagnostics/run_summary_restart.hpp"
 #include "diagnostics/statistics.hpp"
@@ -144,7 +145,7 @@ class Simulation {
     const IntegerTime ti_next = stepper_.next_sync_time(search_.tree());
     write_due_outputs(ti_next);
     // Any particle moved at most max_speed x dt in this step, drifted yet or not (the lists' skin).
-    search_.drifted(stepper_.max_speed() * stepper_.timeline().duration(ti_next - stepper_.now()), false);
+    search_.moved_at_most(stepper_.max_speed() * stepper_.timeline().duration(ti_next - stepper_.now()));
     stepper_.advance_to(ti_next);
     search_.start_step(ti_next);
     collect_active();
@@ -303,19 +304,17 @@ class Simulation {
   }
 
   // The stale `leaves` drifted to this step's tick.
-  void drift_now(const std::vector<std::int32_t>& leaves) {
-    const bool moved = stepper_.drift_leaves(parts_, leaves, stepper_.now(), search_);
-    search_.drifted(0, moved);
-    search_.drifted_to_now(leaves, parts_);
-  }
+  void drift_now(const std::vector<std::int32_t>& leaves) { drift(leaves, stepper_.now()); }
 
   void drift_all(IntegerTime ti) {
     if (ti == search_.now() && search_.all_current()) return;
     const auto start = omp_get_wtime();
-    const bool moved = stepper_.drift_leaves(parts_, search_.tree().leaves(), ti, search_);
-    search_.drifted(0, moved);
-    search_.all_drifted_to(ti, parts_);
+    drift(search_.tree().leaves(), ti);
     phase("kick_drift") += omp_get_wtime() - start;
+  }
+
+  void drift(const std::vector<std::int32_t>& leaves, IntegerTime ti) {
+    search_.leaves_drifted(leaves, ti, stepper_.drift_leaves(parts_, leaves, ti, search_), parts_);
   }
 
   void record_statistics(bool force) {
@@ -340,10 +339,12 @@ class Simulation {
     spdlog::info("snapshot {} written at t = {:.6g} (step {})", file, t, summary_.steps);
   }
 
-  void write_snapshot_file(const std::string& path, double t) {
+  // `last_good`: the rows it remembered replace the particles' own.
+  void write_snapshot_file(const std::string& path, double t, const LastGood<Part>* last_good = nullptr) {
     const auto start = omp_get_wtime();
-    arena::write_snapshot(path,
-                          snapshot_data<S, K>(parts_, t, search_.box(), config_, parameters_, gravity_.has_value()));
+    auto data = snapshot_data<S, K>(parts_, t, search_.box(), config_, parameters_, gravity_.has_value());
+    if (last_good) last_good->restore_into(data);
+    arena::write_snapshot(path, data);
     phase("io") += omp_get_wtime() - start;
   }
 
@@ -353,8 +354,7 @@ class Simulation {
     drift_all(stepper_.now());
     const std::string base = config_.output_dir + "/" + config_.snapshot_basename;
     write_snapshot_file(base + "_failed.hdf5", time());
-    last_good_.restore_into(parts_);
-    write_snapshot_file(base + "_last_good.hdf5", time());
+    write_snapshot_file(base + "_last_good.hdf5", time(), &last_good_);
   }
 
   // ---- restart files ---------------------------------------------------------------------------
@@ -380,7 +380,7 @@ class Simulation {
   std::optional<GravityStage> gravity_;
   SnapshotSchedule schedule_;
   Statistics<S> statistics_;
-  LastGood<Part> last_good_;
+  LastGood<Part> last_good_{snapshot_fields<S>(config_.gravity)};
   RunSummary summary_;
   RunClock clock_;
   bool resumed_ = false;
