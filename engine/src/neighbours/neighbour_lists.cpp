@@ -8,18 +8,6 @@ namespace arena {
 
 namespace {
 
-// Appends partner j of particle i in the 16-bit encoding (see neighbour_lists.hpp).
-inline void encode(std::vector<std::uint16_t>& out, std::uint32_t i, std::uint32_t j) {
-  const std::int64_t d = static_cast<std::int64_t>(j) - static_cast<std::int64_t>(i);
-  if (d > -32768 && d <= 32767) {
-    out.push_back(static_cast<std::uint16_t>(static_cast<std::int16_t>(d)));
-  } else {
-    out.push_back(NeighbourList16::escape);
-    out.push_back(static_cast<std::uint16_t>(j & 0xffffU));
-    out.push_back(static_cast<std::uint16_t>(j >> 16));
-  }
-}
-
 // The particles of a leaf's hit leaves, shifted next to it, as separate coordinate arrays: each
 // particle of the leaf then screens them all in one vectorised pass (no per-pair image search).
 struct Candidates {
@@ -65,14 +53,11 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
                            double scale) {
   const Box& box = tree.box();
   const auto& leaves = tree.leaves();
-  chunks_.resize(omp_get_max_threads());
-  spans_.assign(x.size(), {0, 0, 0});
+  entries_.reset(x.size(), omp_get_max_threads());
   radius_.resize(x.size());
 #pragma omp parallel
   {
-    const auto chunk = static_cast<std::uint32_t>(omp_get_thread_num());
-    auto& out = chunks_[chunk];
-    out.clear();
+    const int thread = omp_get_thread_num();
     std::vector<LeafHit> hits;
     Candidates candidates;
     std::vector<std::uint32_t> found;  // one particle's partners before encoding
@@ -97,17 +82,14 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
               if (j != i && norm2(box.nearest(x[i] - x[j])) < R * R) found.push_back(j);
             }
         }
-        spans_[i] = {chunk, static_cast<std::uint32_t>(out.size()), static_cast<std::uint32_t>(found.size())};
-        for (const auto j : found) encode(out, i, j);
+        entries_.put(thread, i, found.data(), found.size());
       }
     }
   }
 }
 
 std::size_t NeighbourLists::bytes() const {
-  std::size_t words = 0;
-  for (const auto& c : chunks_) words += c.capacity();
-  return words * sizeof(std::uint16_t) + spans_.capacity() * sizeof(Span) + radius_.capacity() * sizeof(double);
+  return entries_.bytes() + radius_.capacity() * sizeof(double);
 }
 
 }  // namespace arena

@@ -49,8 +49,6 @@ class DensityLoop {
       std::vector<LeafHit> hits, own_hits;
       NeighbourList list;
       std::vector<std::uint32_t> mine;
-      if constexpr (S::has_gradient_loop)
-        if (!only) kept_.clear_thread();
       // One particle's solve; false when its gathers reached beyond what is drifted.
       auto solve = [&](std::uint32_t i, const std::vector<LeafHit>* leaf_hits) {
         Part& p = parts[i];
@@ -120,6 +118,7 @@ class DensityLoop {
 #pragma omp for schedule(static)
       for (std::size_t j = 0; j < parts.size(); ++j) gradient_sources_[j] = S::gradient_source(parts[j]);
       GatherColumns columns;
+      std::vector<std::uint32_t> kept;
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < leaves.size(); ++l) {
         const TreeNode& node = nodes[leaves[l]];
@@ -128,8 +127,8 @@ class DensityLoop {
           if (!stepper.is_active(pi)) continue;
           const double h_inv = 1.0 / pi.h;
           auto sums = S::gradient_begin(pi);
-          const auto count = kept_.count(i);
-          const auto* neighbours = kept_.begin(i);
+          const auto* neighbours = kept_.decode(i, kept);
+          const auto count = static_cast<std::uint32_t>(kept.size());
           for (std::uint32_t first = 0; first < count; first += GatherColumns::capacity) {
             const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, count - first));
             columns.fill<K>(search.box(), search.positions(), search.position(i), neighbours + first, m, h_inv);
