@@ -16,6 +16,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/zeroed_array.hpp"
 #include "diagnostics/run_summary.hpp"
 #include "hydro/force_pair_batch.hpp"
 #include "hydro/pair_geometry.hpp"
@@ -34,7 +35,7 @@ struct SharesOf {
 template <class S>
 requires requires { typename S::PairShare; }
 struct SharesOf<S> {
-  using type = std::vector<std::vector<typename S::PairShare>>;
+  using type = std::vector<ZeroedArray<typename S::PairShare>>;  // written only where pairs reach
 };
 
 template <Scheme S, kernels::Kernel K>
@@ -97,7 +98,10 @@ class ForceLoop {
   std::uint64_t run_symmetric(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
                               const typename S::Params& params) {
     const std::size_t blocks = std::max<std::size_t>(8, static_cast<std::size_t>(omp_get_max_threads()));
-    if (shares_.size() != blocks) shares_.assign(blocks, std::vector<typename S::PairShare>(parts.size()));
+    if (shares_.size() != blocks || shares_[0].size() != parts.size()) {
+      shares_.clear();
+      for (std::size_t b = 0; b < blocks; ++b) shares_.emplace_back(parts.size());
+    }
     // The particle-index range each block's shares reach, so that a particle skips the others.
     std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
     const auto& active_leaves = stepper.active_leaves();
@@ -141,7 +145,7 @@ class ForceLoop {
   template <class Share>
   std::uint64_t symmetric_particle(std::vector<Part>& parts, const Search& search, IntegerTime now,
                                    const typename S::Params& params, std::uint32_t i, const std::vector<LeafHit>& hits,
-                                   std::vector<Share>& shares, std::uint32_t& lowest, std::uint32_t& highest) {
+                                   ZeroedArray<Share>& shares, std::uint32_t& lowest, std::uint32_t& highest) {
     Part& pi = parts[i];
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
