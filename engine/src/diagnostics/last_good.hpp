@@ -42,6 +42,12 @@ class LastGood {
     record(indices_.size() - 1, p);
   }
 
+  // Frees the rows, between steps (the state is then good as it is), until the next remember().
+  void release() {
+    indices_ = {};
+    values_ = {};
+  }
+
   // Makes `data`, a snapshot of the particles as they are now (made from the same fields, by
   // index), hold the remembered rows instead: the first remembered copy of a particle wins.
   // `data` must not outlive this object.
@@ -73,9 +79,9 @@ class LastGood {
   }
 
   std::vector<OutputField<Part>> fields_;
-  std::size_t width_ = 0;                 // doubles per remembered particle
-  std::vector<std::uint32_t> indices_;    // the remembered particles
-  std::vector<double> values_;            // their rows, indices_.size() x width_
+  std::size_t width_ = 0;               // doubles per remembered particle
+  std::vector<std::uint32_t> indices_;  // the remembered particles
+  std::vector<double> values_;          // their rows, indices_.size() x width_
 };
 
 }  // namespace arena

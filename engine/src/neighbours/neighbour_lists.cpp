@@ -88,8 +88,6 @@ void NeighbourLists::build(const NeighbourTree& tree, std::span<const Vec3> x, s
   }
 }
 
-std::size_t NeighbourLists::bytes() const {
-  return entries_.bytes() + radius_.capacity() * sizeof(double);
-}
+std::size_t NeighbourLists::bytes() const { return entries_.bytes() + radius_.capacity() * sizeof(double); }
 
 }  // namespace arena

@@ -143,6 +143,9 @@ class Simulation {
   // One step of the KDK loop (docs/physics.md 3.2).
   void step() {
     const IntegerTime ti_next = stepper_.next_sync_time(search_.tree());
+    // Between steps the last step's rows are not needed (it passed every check); a snapshot
+    // needs their memory (its writing was the peak of a run where every particle is active).
+    if (schedule_.due(ti_next)) last_good_.release();
     write_due_outputs(ti_next);
     // Any particle moved at most max_speed x dt in this step, drifted yet or not (the lists' skin).
     search_.moved_at_most(stepper_.max_speed() * stepper_.timeline().duration(ti_next - stepper_.now()));
@@ -156,6 +159,7 @@ class Simulation {
     record_statistics(finished());
     if (finished()) {
       drift_all(ti_next);
+      last_good_.release();
       write_snapshot(config_.time_end);
     }
     clock_.log_progress(summary_, time(), stepper_.active_count(),
