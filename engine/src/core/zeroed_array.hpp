@@ -4,7 +4,9 @@
 // std::vector<T>(n) writes every element at once. For the symmetric force loop's shares
 // (sim/force_loop.hpp): one array of N per work block, of which a block writes only the particles
 // its pairs reach, and the receiving loop resets what it reads, so the untouched pages stay zero
-// and unmapped (GIZMO's Sod at 73 728 particles: 8 x 8.8 MB written in full before).
+// and unmapped (GIZMO's Sod at 73 728 particles: 8 x 8.8 MB written in full before). What the
+// blocks reach changes with the active set and the tree order: release_pages() returns the pages
+// when it does, or over a run every page would have been touched once and stay resident.
 #include <sys/mman.h>
 
 #include <cstddef>
@@ -37,6 +39,12 @@ class ZeroedArray {
   ZeroedArray& operator=(const ZeroedArray&) = delete;
   ~ZeroedArray() {
     if (data_) munmap(data_, bytes_);
+  }
+
+  // Every element zero again and no page resident (the kernel drops them; the next write to a
+  // page maps a fresh zero page). Private anonymous memory guarantees the zeros.
+  void release_pages() {
+    if (data_) madvise(data_, bytes_, MADV_DONTNEED);
   }
 
   T* data() { return data_; }

@@ -53,6 +53,8 @@ class NeighbourSearch {
   double support(std::size_t i) const { return supports_[i]; }
   const PartnerState& partner(std::size_t j) const { return partners_[j]; }
   bool lists_in_use() const { return lists_in_use_; }
+  // How many times the tree was built (a new Morton order each time) in this process.
+  std::uint64_t builds() const { return builds_; }
 
   // ---- the tree -------------------------------------------------------------------------------
   // Sorts the particles into Morton order and builds the tree over them.
@@ -85,6 +87,7 @@ class NeighbourSearch {
     needs_rebuild_ = false;
     lists_valid_ = false;  // particle indices changed
     ++summary.tree_rebuilds;
+    ++builds_;
     summary.phases["tree"] += omp_get_wtime() - start;
   }
 
@@ -404,6 +407,7 @@ class NeighbourSearch {
     supports_.resize(parts.size());
     for (std::size_t i = 0; i < parts.size(); ++i) supports_[i] = K::gamma * parts[i].h;
     tree_.build(positions_, supports_, box_);
+    ++builds_;
     all_current_ = true;
     refit(parts);
     index_leaves();
@@ -534,6 +538,7 @@ class NeighbourSearch {
   std::vector<double> slack_;                 // per node: bound on its particles' moves since its fit
   std::vector<double> covered_;               // per active leaf: the reach touched_leaves drifted
   IntegerTime now_ = 0;
+  std::uint64_t builds_ = 0;
   bool all_current_ = true;
   double list_drift_ = 0;      // bound on any particle's displacement since the lists' build
   bool lists_valid_ = false;   // built for the current tree order

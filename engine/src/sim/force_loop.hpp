@@ -102,6 +102,11 @@ class ForceLoop {
       shares_.clear();
       for (std::size_t b = 0; b < blocks; ++b) shares_.emplace_back(parts.size());
     }
+    // Other blocks or another tree order, other pages: the pages touched so far go (all zero now).
+    if (stepper.active_leaves() != share_leaves_ || search.builds() != share_builds_) {
+      for (auto& block : shares_) block.release_pages();
+      share_leaves_ = stepper.active_leaves(), share_builds_ = search.builds();
+    }
     // The particle-index range each block's shares reach, so that a particle skips the others.
     std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
     const auto& active_leaves = stepper.active_leaves();
@@ -173,6 +178,8 @@ class ForceLoop {
 
   std::vector<ForceSourceOf<S>> force_sources_;  // per particle: filled as the symmetric loop starts
   typename SharesOf<S>::type shares_;            // per work block, the shares its pairs left for partners
+  std::vector<std::int32_t> share_leaves_;       // the active leaves and tree the shares' pages
+  std::uint64_t share_builds_ = 0;               // were touched for
 };
 
 }  // namespace arena
