@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 
@@ -84,6 +85,26 @@ TEST(ChildRead, AChildKilledByASignalIsBadInputNamingTheFile) {
     EXPECT_EQ(message_of(crash), "dir/ic.hdf5: the HDF5 library failed reading this file (corrupt structure; signal " +
                                      std::to_string(signal_number) + ")");
   }
+}
+
+TEST(ChildRead, TheChildsStderrIsPassedOnOnlyIfTheReadCameBack) {
+  testing::internal::CaptureStderr();
+  read_in_child(
+      "f.hdf5", [](const ByteSink&) { std::fputs("f.hdf5: a warning of the reader\n", stderr); },
+      std::chrono::seconds(60));
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "f.hdf5: a warning of the reader\n");
+  // A crash report (glibc's, or a sanitizer's: many lines) stays out of the one-line error.
+  testing::internal::CaptureStderr();
+  EXPECT_THROW(read_in_child(
+                   "f.hdf5",
+                   [](const ByteSink&) {
+                     std::fputs("==1==ERROR: AddressSanitizer: SEGV\n", stderr);
+                     std::signal(SIGSEGV, SIG_DFL);
+                     std::raise(SIGSEGV);
+                   },
+                   std::chrono::seconds(60)),
+               InputError);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
 }
 
 TEST(ChildRead, AChildThatHangsIsKilledAtTheTimeout) {

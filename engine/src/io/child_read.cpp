@@ -13,6 +13,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -73,11 +74,15 @@ void send(int fd, char tag, std::uint64_t length, const std::string& message = "
   if (write_all(fd, header, header_size)) write_all(fd, message.data(), message.size());
 }
 
-[[noreturn]] void run_child(int reply_fd, int data_fd, pid_t parent, const std::function<void(const ByteSink&)>& read) {
+[[noreturn]] void run_child(int reply_fd, int data_fd, int log_fd, pid_t parent,
+                            const std::function<void(const ByteSink&)>& read) {
   // A Ctrl-C reaches the whole process group: the parent records it, the child finishes its read.
   for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, SIG_IGN);
   prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (getppid() != parent) _exit(0);  // the parent died before prctl
+  // What the child prints (the reader's warnings; a crash report from glibc or a sanitizer) is
+  // held for the parent, who passes it on only if the read came back (see pass_on_log).
+  if (log_fd >= 0) dup2(log_fd, STDERR_FILENO);
   std::uint64_t written = 0;
   const ByteSink sink = [&](const void* data, std::size_t size) {
     if (!write_all(data_fd, static_cast<const char*>(data), size))
@@ -133,6 +138,15 @@ struct FileDescriptor {
   }
 };
 
+// The child's stderr, printed by the parent once the read came back. A read that crashed prints
+// none of it: the report is one line naming the file (the crash is inside libhdf5, not arena).
+void pass_on_log(int log_fd) {
+  if (log_fd < 0 || lseek(log_fd, 0, SEEK_SET) != 0) return;
+  char buffer[4096];
+  for (ssize_t got; (got = ::read(log_fd, buffer, sizeof buffer)) > 0;)
+    write_all(STDERR_FILENO, buffer, static_cast<std::size_t>(got));
+}
+
 }  // namespace
 
 ChildBytes read_in_child(const std::string& path, const std::function<void(const ByteSink&)>& read,
@@ -142,10 +156,12 @@ ChildBytes read_in_child(const std::string& path, const std::function<void(const
   FileDescriptor reply_end{fds[0]}, child_end{fds[1]};
   const FileDescriptor data{memfd_create("arena-read", MFD_CLOEXEC)};
   if (data.fd < 0) return read_here(path, "cannot create a memory file", read);
+  const FileDescriptor log{memfd_create("arena-read-log", MFD_CLOEXEC)};
   const pid_t parent = getpid();
+  std::fflush(stderr);  // nothing of the parent's buffered output is printed again by the child
   const pid_t child = fork();
   if (child < 0) return read_here(path, "cannot fork", read);
-  if (child == 0) run_child(child_end.fd, data.fd, parent, read);
+  if (child == 0) run_child(child_end.fd, data.fd, log.fd, parent, read);
   close(child_end.fd);
   child_end.fd = -1;  // the reply ends when the child's copy closes
   std::string reply;
@@ -168,6 +184,7 @@ ChildBytes read_in_child(const std::string& path, const std::function<void(const
   if (!complete)
     throw InputError(path + ": the HDF5 library failed reading this file (the reading process exited with status " +
                      std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + " without a complete reply)");
+  pass_on_log(log.fd);
   if (reply[0] == tag_input_error) throw InputError(message);
   if (reply[0] != tag_done) throw std::runtime_error(message);
   struct stat info {};

@@ -43,6 +43,8 @@ using ByteSink = std::function<void(const void* data, std::size_t size)>;
 // If pipe, memory file or fork fails, `read` runs in this process instead (a warning says it is
 // unguarded). SIGINT, SIGTERM and SIGHUP are ignored in the child (the parent's handler records
 // them and the run stops as usual after the read); the child is killed if the parent dies.
+// The child's stderr is printed by the parent if the read came back (warnings, errors) and dropped
+// if the child crashed or hung, so that the report stays one line.
 ChildBytes read_in_child(const std::string& path, const std::function<void(const ByteSink&)>& read,
                          std::chrono::seconds timeout);
 
