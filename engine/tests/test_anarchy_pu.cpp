@@ -54,6 +54,45 @@ InitialConditions blast_ic(int n) {
   return ic;
 }
 
+// The pair of the force-pair tests: a hot, denser particle a next to a cold one b, with their
+// switches, and the pair's geometry from a's side (ab) and from b's (ba).
+struct HotColdPair {
+  Part a, b;
+  Vec3 dx{0.1, 0.05, -0.02};
+  ForcePair ab, ba;
+};
+HotColdPair hot_cold_pair() {
+  HotColdPair pair;
+  Part &a = pair.a, &b = pair.b;
+  a.m = 1.0, b.m = 0.7;
+  a.h = b.h = 0.2;
+  a.rho = 1.2, b.rho = 0.9;
+  a.u = a.u_full = 3.0, b.u = b.u_full = 1.0;
+  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
+  pu::update_sound_speed(a);
+  pu::update_sound_speed(b);
+  a.alpha = 1.2, b.alpha = 0.4;
+  a.balsara = 0.9, b.balsara = 0.6;
+  a.alpha_D = 0.3, b.alpha_D = 0.5;
+  a.v_sig_grad = 4.0, b.v_sig_grad = 3.0;
+  const double r = norm(pair.dx);
+  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
+  pair.ab = ForcePair{pair.dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w};
+  pair.ba = ForcePair{-1.0 * pair.dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w};
+  return pair;
+}
+
+// The force loop's evaluation of the pair (i, j) from both sides. Neither particle has closed a
+// step (diffusion_dt < 0): what the exchange form would leave for an inactive partner is
+// dropped; these tests look at the rates.
+void evaluate_pair(Part& i, Part& j, const ForcePair& ij, const ForcePair& ji, const AnarchyPu::Params& params) {
+  double unused_share = 0;
+  AnarchyPu::force_reset(i);
+  AnarchyPu::force_reset(j);
+  AnarchyPu::force_pair(i, j, ij, params, unused_share);
+  AnarchyPu::force_pair(j, i, ji, params, unused_share);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -143,27 +182,13 @@ TEST(AnarchyPu, SwitchUpdateFormulas) {
 // conserves momentum.
 TEST(AnarchyPu, ForcePairDiffusionAndSymmetry) {
   const auto params = params_from();
-  Part a, b;
-  a.m = 1.0, b.m = 0.7;
-  a.h = b.h = 0.2;
-  a.rho = 1.2, b.rho = 0.9;
-  a.u = 3.0, b.u = 1.0;
-  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
+  auto setup = hot_cold_pair();
+  Part &a = setup.a, &b = setup.b;
+  const Vec3 dx = setup.dx;
+  const ForcePair ab = setup.ab, ba = setup.ba;
   a.gradh_F = 0.01, b.gradh_F = -0.02;
-  pu::update_sound_speed(a);
-  pu::update_sound_speed(b);
   a.v = {0.3, 0, 0}, b.v = {-0.2, 0.1, 0};
-  a.alpha = 1.2, b.alpha = 0.4;
-  a.balsara = 0.9, b.balsara = 0.6;
-  a.alpha_D = 0.3, b.alpha_D = 0.5;
-  a.v_sig_grad = 4.0, b.v_sig_grad = 3.0;
-  const Vec3 dx{0.1, 0.05, -0.02};
-  const double r = norm(dx);
-  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
-  AnarchyPu::force_reset(a);
-  AnarchyPu::force_reset(b);
-  AnarchyPu::force_pair(a, b, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
-  AnarchyPu::force_pair(b, a, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+  evaluate_pair(a, b, ab, ba, params);
   const Vec3 momentum = a.m * a.a_hydro + b.m * b.a_hydro;
   EXPECT_NEAR(norm(momentum), 0.0, 1e-12 * norm(a.a_hydro));
   const double energy_rate = a.m * (a.du_dt + dot(a.v, a.a_hydro)) + b.m * (b.du_dt + dot(b.v, b.a_hydro));
@@ -175,16 +200,13 @@ TEST(AnarchyPu, ForcePairDiffusionAndSymmetry) {
   Part c = a, d = b;
   c.alpha = d.alpha = 0;
   c.P = d.P = 0;
-  AnarchyPu::force_reset(c);
-  AnarchyPu::force_reset(d);
-  AnarchyPu::force_pair(c, d, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, rate_form);
-  AnarchyPu::force_pair(d, c, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, rate_form);
+  evaluate_pair(c, d, ab, ba, rate_form);
   EXPECT_LT(c.du_dt, 0.0);
   EXPECT_GT(d.du_dt, 0.0);
   EXPECT_NEAR(c.m * c.du_dt + d.m * d.du_dt, 0.0, 1e-14 * std::abs(c.m * c.du_dt));
-  const double mu = std::min(dot(c.v - d.v, dx), 0.0) / r;
+  const double mu = std::min(dot(c.v - d.v, dx), 0.0) / ab.r;
   const double expected =
-      d.m * 0.4 * std::max(c.c + d.c + mu, 0.0) * (c.u - d.u) * (Wa.dw_dr + Wb.dw_dr) / (c.rho + d.rho);
+      d.m * 0.4 * std::max(c.c + d.c + mu, 0.0) * (c.u - d.u) * (ab.dWi_dr + ab.dWj_dr) / (c.rho + d.rho);
   EXPECT_NEAR(c.du_dt, expected, 1e-12 * std::abs(expected));
 }
 
@@ -198,30 +220,17 @@ TEST(AnarchyPu, DiffusionSpeedOptionChangesOnlyTheDiffusionSpeed) {
   ASSERT_FALSE(mu_form.diffusion_speed_2019);
   ASSERT_TRUE(old_form.diffusion_speed_2019);
   EXPECT_THROW(params_from("SPH: {diffusion_speed: fast}\n"), InputError);
-  Part a, b;
-  a.m = 1.0, b.m = 0.7;
-  a.h = b.h = 0.2;
-  a.rho = 1.2, b.rho = 0.9;
-  a.u = 3.0, b.u = 1.0;
-  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
-  pu::update_sound_speed(a);
-  pu::update_sound_speed(b);
-  a.alpha = 1.2, b.alpha = 0.4;
-  a.balsara = 0.9, b.balsara = 0.6;
-  a.alpha_D = 0.3, b.alpha_D = 0.5;
-  a.v_sig_grad = 4.0, b.v_sig_grad = 3.0;
-  const Vec3 dx{0.1, 0.05, -0.02};
-  const double r = norm(dx);
-  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
+  auto setup = hot_cold_pair();
+  Part &a = setup.a, &b = setup.b;
+  const Vec3 dx = setup.dx;
+  const ForcePair ab = setup.ab, ba = setup.ba;
+  const double r = ab.r;
   // Receding (mu = 0, v_ij . x_ij > 0) and approaching (mu < 0) pairs.
   for (const Vec3 v_ab : {Vec3{0.5, -0.1, 0}, Vec3{-2.0, -0.4, 0.3}}) {
     a.v = v_ab, b.v = {};
     auto pair_rates = [&](const AnarchyPu::Params& params, Part& i, Part& j) {
       i = a, j = b;
-      AnarchyPu::force_reset(i);
-      AnarchyPu::force_reset(j);
-      AnarchyPu::force_pair(i, j, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
-      AnarchyPu::force_pair(j, i, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+      evaluate_pair(i, j, ab, ba, params);
     };
     Part a1, b1, a2, b2;
     pair_rates(mu_form, a1, b1);
@@ -229,7 +238,7 @@ TEST(AnarchyPu, DiffusionSpeedOptionChangesOnlyTheDiffusionSpeed) {
     EXPECT_EQ(a1.a_hydro.x, a2.a_hydro.x);
     EXPECT_EQ(b1.a_hydro.y, b2.a_hydro.y);
     const double dvdx = dot(a.v - b.v, dx), mu = std::min(dvdx, 0.0) / r;
-    const double per_speed = b.m * 0.4 * (a.u - b.u) * (Wa.dw_dr + Wb.dw_dr) / (a.rho + b.rho);
+    const double per_speed = b.m * 0.4 * (a.u - b.u) * (ab.dWi_dr + ab.dWj_dr) / (a.rho + b.rho);
     const double expected_change = per_speed * (std::max(a.c + b.c + dvdx, 0.0) - std::max(a.c + b.c + mu, 0.0));
     ASSERT_NE(expected_change, 0.0);
     EXPECT_NEAR(a2.du_dt - a1.du_dt, expected_change, 1e-12 * std::abs(expected_change));
@@ -249,28 +258,17 @@ TEST(AnarchyPu, ViscositySignalSpeedOptionUsesThePairSpeed) {
   ASSERT_FALSE(maxima.viscosity_pair_speed);
   ASSERT_TRUE(pair.viscosity_pair_speed);
   EXPECT_THROW(params_from("SPH: {viscosity_signal_speed: fastest}\n"), InputError);
-  Part a, b;
-  a.m = 1.0, b.m = 0.7;
-  a.h = b.h = 0.2;
-  a.rho = 1.2, b.rho = 0.9;
-  a.u = 3.0, b.u = 1.0;
-  a.P = (hydro_gamma - 1) * a.rho * a.u, b.P = (hydro_gamma - 1) * b.rho * b.u;
-  pu::update_sound_speed(a);
-  pu::update_sound_speed(b);
-  a.alpha = 1.2, b.alpha = 0.4;
-  a.balsara = 0.9, b.balsara = 0.6;
+  auto setup = hot_cold_pair();
+  Part &a = setup.a, &b = setup.b;
+  const Vec3 dx = setup.dx;
+  const ForcePair ab = setup.ab, ba = setup.ba;
+  const double r = ab.r;
   a.alpha_D = b.alpha_D = 0;
   a.v_sig_grad = 14.0, b.v_sig_grad = 12.0;  // neighbourhood maxima above this pair's own speed
-  const Vec3 dx{0.1, 0.05, -0.02};
-  const double r = norm(dx);
-  const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
   auto rates = [&](const AnarchyPu::Params& params, double v_sig_grad_a, double v_sig_grad_b, Part& i, Part& j) {
     i = a, j = b;
     i.v_sig_grad = v_sig_grad_a, j.v_sig_grad = v_sig_grad_b;
-    AnarchyPu::force_reset(i);
-    AnarchyPu::force_reset(j);
-    AnarchyPu::force_pair(i, j, ForcePair{dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w}, params);
-    AnarchyPu::force_pair(j, i, ForcePair{-1.0 * dx, r, 1 / r, Wb.dw_dr, Wa.dw_dr, Wb.w, Wa.w}, params);
+    evaluate_pair(i, j, ab, ba, params);
   };
   for (const Vec3 v_ab : {Vec3{-2.0, -0.4, 0.3}, Vec3{0.5, -0.1, 0}}) {  // approaching, receding
     a.v = v_ab, b.v = {};
@@ -406,10 +404,13 @@ TEST(AnarchyPu, DiffusionExchangeIsPairwiseConservativeAcrossTimeBins) {
   // t = dt: a closes a step of dt; b is mid-step (inactive).
   set_switches(a, 0.3, dt);
   AnarchyPu::force_reset(a);
-  AnarchyPu::force_pair(a, b, ab, params);
+  double b_share = 0;  // b's entry in the force loop's InactiveShare array
+  AnarchyPu::force_pair(a, b, ab, params, b_share);
   const double rate_1 = a.du_dt_diffusion;
   ASSERT_LT(rate_1, 0.0) << "hot a cools";
+  AnarchyPu::receive_inactive(b, b_share);
   EXPECT_DOUBLE_EQ(b.diffusion_exchange, -rate_1 * dt * a.m / b.m) << "b's share, waiting for its kick2";
+  EXPECT_EQ(b_share, 0.0) << "taken";
   AnarchyPu::kick(a, 0.5 * dt);  // kick2: applies the exchange once
   AnarchyPu::kick(a, 0.5 * dt);  // kick1 of the next step: nothing more
   EXPECT_DOUBLE_EQ(a.u_full, 3.0 + rate_1 * dt);
@@ -420,8 +421,9 @@ TEST(AnarchyPu, DiffusionExchangeIsPairwiseConservativeAcrossTimeBins) {
   set_switches(b, 0.5, 2 * dt);
   AnarchyPu::force_reset(a);
   AnarchyPu::force_reset(b);
-  AnarchyPu::force_pair(a, b, ab, params);
-  AnarchyPu::force_pair(b, a, ba, params);
+  AnarchyPu::force_pair(a, b, ab, params, b_share);
+  AnarchyPu::force_pair(b, a, ba, params, b_share);
+  EXPECT_EQ(b_share, 0.0) << "both active: no share for an inactive partner";
   EXPECT_NEAR(a.m * a.du_dt_diffusion + b.m * b.du_dt_diffusion, 0.0, 1e-13 * std::abs(a.m * a.du_dt_diffusion));
   AnarchyPu::kick(a, 0.5 * dt);
   AnarchyPu::kick(b, dt);

@@ -580,18 +580,26 @@ TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
             << "\n";
 }
 
+// One thread or two, the same bits (the SPH schemes': test_simulation.cpp). The hot spot spreads
+// the particles over several time bins: the symmetric loop meets inactive partners too.
 TYPED_TEST(GizmoRun, ThreadCountDoesNotChangeResults) {
   using S = TypeParam;
-  const auto ic = test::stirred_box(8);
+  const auto ic = test::stirred_box(8, 60.0);
   omp_set_num_threads(1);
   const auto one = run<S>(ic, test::config_for("gizmo_one_thread", 0.01));
   omp_set_num_threads(2);
   const auto two = run<S>(ic, test::config_for("gizmo_two_threads", 0.01));
+  std::set<int> bins;
   for (std::size_t i = 0; i < one.size(); ++i) {
-    ASSERT_EQ(one[i].x.x, two[i].x.x);
-    ASSERT_EQ(one[i].momentum.y, two[i].momentum.y);
-    ASSERT_EQ(one[i].energy, two[i].energy);
+    bins.insert(one[i].time_bin);
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(one[i].x[a], two[i].x[a]) << "particle " << one[i].id;
+      ASSERT_EQ(one[i].momentum[a], two[i].momentum[a]) << "particle " << one[i].id;
+    }
+    ASSERT_EQ(one[i].m, two[i].m) << "particle " << one[i].id;
+    ASSERT_EQ(one[i].energy, two[i].energy) << "particle " << one[i].id;
   }
+  EXPECT_GT(bins.size(), 1u) << "individual time steps";
 }
 
 // The symmetric flux loop takes its pairs from the Verlet lists: a skin so thin that the lists

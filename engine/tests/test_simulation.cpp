@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <set>
+
+#include "hydro/anarchy_pu.hpp"
 #include "hydro/density_sph.hpp"
 #include "hydro/pressure_energy.hpp"
 #include "sim_helpers.hpp"
@@ -32,6 +35,17 @@ std::pair<std::vector<typename S::Part>, RunSummary> run_summarised(const Initia
 template <class S>
 std::vector<typename S::Part> run(const InitialConditions& ic, RunConfig config) {
   return run_summarised<S>(ic, config).first;
+}
+
+// The limiter tests' scene: an 8^3 lattice at u = 1 whose particle nearest the centre is 10^6
+// times hotter.
+InitialConditions lattice_with_hot_particle() {
+  auto ic = test::lattice(8, 1.0, 1.0);
+  std::size_t hot = 0;
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < norm2(ic.x[hot] - Vec3{0.5, 0.5, 0.5})) hot = i;
+  ic.u[hot] = 1e6;
+  return ic;
 }
 
 }  // namespace
@@ -84,20 +98,6 @@ TYPED_TEST(SchemeTest, TimeBinHierarchyAgreesWithGlobalStep) {
     scale += norm(reference[i].v);
   }
   EXPECT_LT(difference / scale, 0.02);
-}
-
-TYPED_TEST(SchemeTest, ThreadCountDoesNotChangeResults) {
-  using S = TypeParam;
-  const auto ic = test::stirred_box(10);
-  omp_set_num_threads(1);
-  const auto one = run<S>(ic, test::config_for("one_thread", 0.02));
-  omp_set_num_threads(2);
-  const auto two = run<S>(ic, test::config_for("two_threads", 0.02));
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    ASSERT_EQ(one[i].x.x, two[i].x.x);
-    ASSERT_EQ(one[i].v.y, two[i].v.y);
-    ASSERT_EQ(one[i].rho, two[i].rho);
-  }
 }
 
 // The Verlet lists are a cache of the tree walk: any list scale, from a skin so thin that the
@@ -158,11 +158,7 @@ TYPED_TEST(SchemeTest, UniformFlowAcrossPeriodicFacesStaysUniform) {
 // Without the limiter the contrast must be larger, or the test would prove nothing.
 TYPED_TEST(SchemeTest, LimiterWakesNeighboursOfAHotParticleAtTimeZero) {
   using S = TypeParam;
-  auto ic = test::lattice(8, 1.0, 1.0);
-  std::size_t hot = 0;
-  for (std::size_t i = 0; i < ic.x.size(); ++i)
-    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < norm2(ic.x[hot] - Vec3{0.5, 0.5, 0.5})) hot = i;
-  ic.u[hot] = 1e6;
+  const auto ic = lattice_with_hot_particle();
   auto largest_contrast = [&](bool limiter) {
     auto config = test::config_for("limiter_t0", 0.1);
     config.timestep_limiter = limiter;
@@ -230,11 +226,7 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
 // a smooth flow, where neither rule has anything to do, the two give the same bits.
 TYPED_TEST(SchemeTest, VsigRatioLimiterWakesSlowNeighboursOntoTheSmallestBin) {
   using S = TypeParam;
-  auto ic = test::lattice(8, 1.0, 1.0);
-  std::size_t hot = 0;
-  for (std::size_t i = 0; i < ic.x.size(); ++i)
-    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < norm2(ic.x[hot] - Vec3{0.5, 0.5, 0.5})) hot = i;
-  ic.u[hot] = 1e6;
+  const auto ic = lattice_with_hot_particle();
   auto params = [] { return S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))); };
   auto slow_neighbours_above_smallest = [&](bool vsig_ratio) {
     auto config = test::config_for("limiter_vsig", 0.1);
@@ -273,4 +265,34 @@ TYPED_TEST(SchemeTest, VsigRatioLimiterWakesSlowNeighboursOntoTheSmallestBin) {
     ASSERT_EQ(bins[i].x.x, ratio[i].x.x) << "particle " << bins[i].id;
     ASSERT_EQ(bins[i].v.y, ratio[i].v.y) << "particle " << bins[i].id;
   }
+}
+
+// One thread or two, the same bits, for every SPH scheme (GIZMO's: test_gizmo.cpp). The hot spot
+// spreads the particles over several time bins, so that the force loop also meets inactive
+// partners: ANARCHY-PU's conservative diffusion exchange gives those a share, which must be added
+// in the same order whatever the thread count (sim/force_loop.hpp, InactiveShare).
+template <class S>
+class ThreadCountTest : public ::testing::Test {};
+using AllSphSchemes = ::testing::Types<DensityEnergy, DensityEntropy, PressureEnergy, AnarchyPu>;
+TYPED_TEST_SUITE(ThreadCountTest, AllSphSchemes);
+
+TYPED_TEST(ThreadCountTest, ThreadCountDoesNotChangeResults) {
+  using S = TypeParam;
+  const auto ic = test::stirred_box(10, 60.0);
+  omp_set_num_threads(1);
+  const auto one = run<S>(ic, test::config_for("one_thread", 0.02));
+  omp_set_num_threads(2);
+  const auto two = run<S>(ic, test::config_for("two_threads", 0.02));
+  std::set<int> bins;
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    bins.insert(one[i].time_bin);
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(one[i].x[a], two[i].x[a]) << "particle " << one[i].id;
+      ASSERT_EQ(one[i].v[a], two[i].v[a]) << "particle " << one[i].id;
+    }
+    ASSERT_EQ(one[i].rho, two[i].rho) << "particle " << one[i].id;
+    ASSERT_EQ(one[i].h, two[i].h) << "particle " << one[i].id;
+    ASSERT_EQ(S::internal_energy(one[i]), S::internal_energy(two[i])) << "particle " << one[i].id;
+  }
+  EXPECT_GT(bins.size(), 1u) << "individual time steps";
 }

@@ -8,7 +8,6 @@
 // Loops: density -> gradient (gather: v_sig and the Laplacian of u) -> prepare_force (Balsara,
 // switch updates) -> force (symmetric).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -36,10 +35,11 @@ struct AnarchyPuPart : PressureEnergyPart {
   // Conservative diffusion exchange (SPH.diffusion_conservative_exchange, docs/anarchy_u_change.md):
   // the diffusion rate of the latest force loop (for the drift's prediction of u), the exchange
   // integrated over each pair's common step, applied once at kick2, and the step being closed
-  // (set in prepare_force, -1 once kick2 has applied the exchange: "inactive"). An active
-  // neighbour adds an inactive particle's share atomically (its only write to a neighbour).
+  // (set in prepare_force, -1 once kick2 has applied the exchange: "inactive"). An inactive
+  // particle's shares from its active neighbours reach it through the force loop's InactiveShare
+  // arrays (sim/force_loop.hpp), added in a fixed order whatever the thread count.
   double du_dt_diffusion = 0;
-  mutable double diffusion_exchange = 0;
+  double diffusion_exchange = 0;
   double diffusion_dt = -1;
   bool diffusion_exchange_mode = false;
 };
@@ -201,9 +201,13 @@ struct AnarchyPu : PressureEnergy {
     p.du_dt_diffusion = 0;
   }
 
+  // An inactive partner's part of the pair's diffusion exchange (conservative exchange mode).
+  using InactiveShare = double;
+
   // One side of the symmetric force pair: PU pressure force, switched viscosity with the mean
   // gradient-loop signal velocity, and thermal diffusion (docs/physics.md 2.4, "Force loop").
-  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params& params) {
+  // pj_share: where an inactive pj's part of the diffusion exchange goes (receive_inactive).
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params& params, double& pj_share) {
     const Vec3 v_ij = pi.v - pj.v;
     pu::pressure_force(pi, pj, pair, v_ij);
     const double dvdx = dot(v_ij, pair.dx);
@@ -227,9 +231,13 @@ struct AnarchyPu : PressureEnergy {
       const bool j_active = pj.diffusion_dt >= 0;
       const double dt = j_active ? std::min(pi.diffusion_dt, pj.diffusion_dt) : pi.diffusion_dt;
       pi.diffusion_exchange += du_diffusion * dt;
-      if (!j_active && dt != 0)
-        std::atomic_ref<double>(pj.diffusion_exchange).fetch_add(-du_diffusion * dt * (pi.m / pj.m));
+      if (!j_active && dt != 0) pj_share -= du_diffusion * dt * (pi.m / pj.m);
     }
+  }
+  static void receive_inactive(Part& p, double& share) {
+    if (share == 0) return;  // untouched (the page stays unmapped)
+    p.diffusion_exchange += share;
+    share = 0;
   }
   static void end_force(Part& p) { p.dh_dt *= p.h / 3.0; }
 

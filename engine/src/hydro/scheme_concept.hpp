@@ -3,7 +3,9 @@
 // fails to compile here, with the concept's name.
 // Optional, detected by the engine: PairShare with receive_pair, ForceSource with force_source,
 // and force_batch (each pair of active particles evaluated once, a chunk of partners at a time;
-// sim/force_loop.hpp).
+// sim/force_loop.hpp). A gathering scheme whose pairs give an inactive partner a share declares
+// InactiveShare: its force_pair takes the partner's share as a fifth argument (written only when
+// the partner is inactive) and receive_inactive adds a share to its particle and resets it.
 // A scheme with has_gradient_loop provides GradientSums with gradient_begin, gradient_pair and
 // gradient_finish: the loop sums into that local object, not into the particle (see gizmo_common.hpp).
 // gradient_pair reads a neighbour through its GradientSource (from gradient_source), which the
@@ -37,7 +39,10 @@ concept Scheme = requires(typename S::Part& p, const typename S::Part& q, const 
   S::density_finish(p, ctx);
   S::prepare_force(p, params, x);
   S::force_reset(p);
-  S::force_pair(p, q, fpair, params);
+  requires requires { S::force_pair(p, q, fpair, params); } || requires(typename S::InactiveShare & share) {
+    S::force_pair(p, q, fpair, params, share);
+    S::receive_inactive(p, share);
+  };
   S::end_force(p);
   { S::timestep(q, params, x, x) } -> std::convertible_to<double>;
   S::kick(p, x);

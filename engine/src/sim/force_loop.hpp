@@ -7,6 +7,11 @@
 // leaves are cut into a fixed number of contiguous blocks (at least 8, more only with more
 // threads), so the sums do not depend on the thread count up to 8 threads or on the schedule.
 // Both sides agree on which pairs are in range because separations are exactly antisymmetric.
+// The other schemes gather: every active particle sums over all its partners. A gathering scheme
+// that also gives an inactive partner a share (it declares an InactiveShare: ANARCHY-PU's
+// conservative diffusion exchange) has its leaves cut into the same fixed blocks, each block
+// leaving those shares in its own array, which every inactive particle then takes in block order:
+// a sum in a fixed order, where adding into the partner directly would be in thread order.
 #include <omp.h>
 
 #include <algorithm>
@@ -26,8 +31,8 @@
 
 namespace arena {
 
-// Per work block and particle, what a symmetric force loop's pairs left for partners (schemes with
-// a PairShare only).
+// Per work block and particle, what a force loop's pairs left for partners (schemes with a
+// PairShare or an InactiveShare only).
 template <class S>
 struct SharesOf {
   using type = std::monostate;
@@ -37,6 +42,11 @@ requires requires { typename S::PairShare; }
 struct SharesOf<S> {
   using type = std::vector<ZeroedArray<typename S::PairShare>>;  // written only where pairs reach
 };
+template <class S>
+requires requires { typename S::InactiveShare; }
+struct SharesOf<S> {
+  using type = std::vector<ZeroedArray<typename S::InactiveShare>>;
+};
 
 template <Scheme S, kernels::Kernel K>
 class ForceLoop {
@@ -44,6 +54,7 @@ class ForceLoop {
   using Part = typename S::Part;
   using Search = NeighbourSearch<Part, K>;
   static constexpr bool symmetric = requires { typename S::PairShare; };
+  static constexpr bool inactive_shares = requires { typename S::InactiveShare; };
 
   // The caller has refitted the tree with the partner states and chosen the neighbour source
   // for margin 1.
@@ -62,6 +73,8 @@ class ForceLoop {
     std::uint64_t pairs = 0;
     if constexpr (symmetric) {
       pairs = run_symmetric(parts, search, stepper, params);
+    } else if constexpr (inactive_shares) {
+      pairs = run_gather_in_blocks(parts, search, stepper, params);
     } else {
 #pragma omp parallel reduction(+ : pairs)
       {
@@ -71,7 +84,7 @@ class ForceLoop {
           const TreeNode& node =
               search.walk_leaf(nodes[leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
           for (auto i = node.begin; i < node.end; ++i)
-            if (stepper.is_active(parts[i])) pairs += force_particle(parts, search, params, i, hits);
+            if (stepper.is_active(parts[i])) pairs += force_particle(parts, search, params, i, hits, nullptr);
         }
       }
     }
@@ -80,8 +93,10 @@ class ForceLoop {
   }
 
  private:
+  // share_for(j): where the pair leaves an inactive partner j its share (InactiveShare schemes).
+  template <class ShareFor>
   static std::uint64_t force_particle(std::vector<Part>& parts, const Search& search, const typename S::Params& params,
-                                      std::uint32_t i, const std::vector<LeafHit>& hits) {
+                                      std::uint32_t i, const std::vector<LeafHit>& hits, ShareFor share_for) {
     Part& pi = parts[i];
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
@@ -89,24 +104,78 @@ class ForceLoop {
     const auto pairs =
         search.for_each_force_partner(i, pi, hits, Search::skip_none, [&](std::uint32_t j, const Vec3& dx, double r2) {
           const Part& pj = parts[j];
-          S::force_pair(pi, pj, force_pair_geometry<K>(dx, r2, hi_inv, Hi2, 1.0 / pj.h), params);
+          const auto geometry = force_pair_geometry<K>(dx, r2, hi_inv, Hi2, 1.0 / pj.h);
+          if constexpr (inactive_shares)
+            S::force_pair(pi, pj, geometry, params, share_for(j));
+          else
+            S::force_pair(pi, pj, geometry, params);
         });
     S::end_force(pi);
     return pairs;
   }
 
-  std::uint64_t run_symmetric(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
-                              const typename S::Params& params) {
+  // The shares' arrays, one per work block, sized for the particles; their touched pages go when
+  // the active leaves or the tree change. Returns the number of blocks.
+  std::size_t prepare_shares(std::size_t particles, const Search& search, const Stepper<S, K>& stepper) {
     const std::size_t blocks = std::max<std::size_t>(8, static_cast<std::size_t>(omp_get_max_threads()));
-    if (shares_.size() != blocks || shares_[0].size() != parts.size()) {
+    if (shares_.size() != blocks || shares_[0].size() != particles) {
       shares_.clear();
-      for (std::size_t b = 0; b < blocks; ++b) shares_.emplace_back(parts.size());
+      for (std::size_t b = 0; b < blocks; ++b) shares_.emplace_back(particles);
     }
     // Other blocks or another tree order, other pages: the pages touched so far go (all zero now).
     if (stepper.active_leaves() != share_leaves_ || search.builds() != share_builds_) {
       for (auto& block : shares_) block.release_pages();
       share_leaves_ = stepper.active_leaves(), share_builds_ = search.builds();
     }
+    return blocks;
+  }
+
+  // The gather loop of an InactiveShare scheme: fixed blocks of active leaves, each leaving the
+  // inactive partners' shares in its own array; then every particle in a block's reach takes that
+  // block's share, in block order (S::receive_inactive resets what it takes).
+  std::uint64_t run_gather_in_blocks(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
+                                     const typename S::Params& params) {
+    const std::size_t blocks = prepare_shares(parts.size(), search, stepper);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
+    const auto& active_leaves = stepper.active_leaves();
+    const auto& nodes = search.tree().nodes();
+    const std::size_t leaves = active_leaves.size();
+    std::uint64_t pairs = 0;
+#pragma omp parallel reduction(+ : pairs)
+    {
+      std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t b = 0; b < blocks; ++b) {
+        std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
+        auto& shares = shares_[b];
+        auto share_for = [&](std::uint32_t j) -> typename S::InactiveShare& {
+          if (!stepper.is_active(parts[j])) lowest = std::min(lowest, j), highest = std::max(highest, j);
+          return shares[j];
+        };
+        for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
+          const TreeNode& node =
+              search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
+          for (auto i = node.begin; i < node.end; ++i)
+            if (stepper.is_active(parts[i])) pairs += force_particle(parts, search, params, i, hits, share_for);
+        }
+        reach[b] = {lowest, highest};
+      }
+      // (implicit barrier: every share is written)
+      std::uint32_t first = std::numeric_limits<std::uint32_t>::max(), last = 0;
+      for (const auto& [lowest, highest] : reach) first = std::min(first, lowest), last = std::max(last, highest);
+      if (first <= last) {
+#pragma omp for schedule(static)
+        for (std::size_t i = first; i <= last; ++i)
+          for (std::size_t b = 0; b < blocks; ++b)
+            if (i >= reach[b].first && i <= reach[b].second) S::receive_inactive(parts[i], shares_[b][i]);
+      }
+    }
+    return pairs;
+  }
+
+  std::uint64_t run_symmetric(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
+                              const typename S::Params& params) {
+    const std::size_t blocks = prepare_shares(parts.size(), search, stepper);
     // The particle-index range each block's shares reach, so that a particle skips the others.
     std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
     const auto& active_leaves = stepper.active_leaves();
