@@ -1,15 +1,13 @@
 #pragma once
 // Helpers for tests that run small simulations in-process: lattice ICs and a default config.
-#include <unistd.h>
-
 #include <cmath>
-#include <filesystem>
 #include <random>
 #include <string>
 
 #include "io/hdf5_io.hpp"
 #include "sim/run_config.hpp"
 #include "sim/simulation.hpp"
+#include "temporary_directory.hpp"
 
 namespace arena::test {
 
@@ -38,16 +36,6 @@ inline InitialConditions lattice(int n, double rho = 1.0, double u = 1.0, double
         ic.id.push_back(id++);
       }
   return ic;
-}
-
-// Unique per process and call: ctest runs test cases of one binary concurrently.
-inline std::string temporary_directory(const std::string& name) {
-  static int counter = 0;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("arena-test-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
 }
 
 inline RunConfig config_for(const std::string& name, double t_end, double dt_max = 1e-2) {

@@ -11,14 +11,14 @@
 #include <vector>
 
 #include "io/hdf5_io.hpp"
+#include "temporary_directory.hpp"
 
 using namespace arena;
 
 namespace {
 
 std::string temporary_file(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("arena-writer-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  static const std::filesystem::path dir = test::temporary_directory("writer");
   return (dir / name).string();
 }
 

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include "core/parameters.hpp"
 #include "core/swift_parameters.hpp"
 #include "sim/run_config.hpp"
+#include "temporary_directory.hpp"
 
 using namespace arena;
 
@@ -43,11 +43,7 @@ Loaded load_logged(const std::string& path, const std::vector<std::string>& over
 }
 
 std::string write_file(const std::string& name, const std::string& text) {
-  static int count = 0;
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("arena-swift-params-" + std::to_string(getpid()) + "-" + std::to_string(count++)))
-                              .string();
-  std::filesystem::create_directories(dir);
+  const std::string dir = test::temporary_directory("swift-params");
   std::ofstream(dir + "/" + name) << text;
   return dir + "/" + name;
 }

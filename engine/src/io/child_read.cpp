@@ -13,7 +13,6 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -158,7 +157,6 @@ ChildBytes read_in_child(const std::string& path, const std::function<void(const
   if (data.fd < 0) return read_here(path, "cannot create a memory file", read);
   const FileDescriptor log{memfd_create("arena-read-log", MFD_CLOEXEC)};
   const pid_t parent = getpid();
-  std::fflush(stderr);  // nothing of the parent's buffered output is printed again by the child
   const pid_t child = fork();
   if (child < 0) return read_here(path, "cannot fork", read);
   if (child == 0) run_child(child_end.fd, data.fd, log.fd, parent, read);
