@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -742,4 +743,49 @@ TEST(GizmoDrift, GravityDriftOptionCountsEarlierIntervalsAgainForMfvOnly) {
     const auto m1 = drifted(once, k, GizmoMfm{}), m2 = drifted(old, k, GizmoMfm{});
     for (int c = 0; c < 3; ++c) EXPECT_EQ(m1.w[c], m2.w[c]);
   }
+}
+
+// MFV's gravity work of the mass fluxes, -(dt/2) (sum_j F_m,ij x_ij) . a_grav, is part of the
+// energy change that Gizmo.thermal_energy_floor bounds, as in Hopkins' GIZMO kick (dEnt_Gravity
+// inside du_tot before "lose at most half"). Outside it, gas lifted through the one-sided faces of
+// the cold collapse's surface paid from a thermal energy it barely had: E fell to 0 and the
+// rescue emptied 24 particles at t = 0.088 (stress/README.md). Here the work is twice E: the kick
+// leaves E/2 (floor on) and keeps the particle; without the floor E reaches 0 and it is vacuum.
+// MFM has no mass flux and no such term.
+TEST(GizmoKick, MfvGravityWorkOfTheMassFluxIsInsideTheEnergyFloor) {
+  auto params_of = [](bool floor) {
+    auto file = ParameterFile::from_string(std::string("Gizmo:\n  thermal_energy_floor: ") +
+                                           (floor ? "true" : "false") + "\n");
+    return gizmo::read_params(file);
+  };
+  const double dt = 0.01, E = 1e-6;
+  auto kicked = [&](bool floor, auto scheme) {
+    using S = decltype(scheme);
+    GizmoPart p;
+    p.m = 1e-3, p.volume = 1e-3, p.rho = 1.0, p.P = 2.0 / 3.0 * E / p.volume, p.energy = E;
+    p.momentum = {0, 0, 1e-5};
+    S::prepare_force(p, params_of(floor), 0.0);
+    p.mass_flux_dx = {0, 0, -1.0};  // mass arriving from below: F_m x_ij points up
+    p.a_grav = {0, 0, -4.0 * E / dt};  // work -(dt/2) (-1)(-4 E/dt) = -2 E
+    S::kick(p, dt);
+    return p;
+  };
+  const auto held = kicked(true, GizmoMfv{}), drained = kicked(false, GizmoMfv{});
+  EXPECT_DOUBLE_EQ(held.energy, 0.5 * E);
+  EXPECT_GT(held.m, 0.0);
+  EXPECT_FALSE(GizmoMfv::is_vacuum(held));
+  EXPECT_TRUE(GizmoMfv::is_vacuum(drained));
+  EXPECT_EQ(kicked(false, GizmoMfm{}).energy, E);  // MFM: no work term, no fluxes here
+
+  // The same work at every kick halves E each time; it stops at the smallest normal double
+  // instead of underflowing to 0 (which would make the particle vacuum), as the cold collapse's
+  // surface did at t = 0.42 after about 1000 halvings.
+  GizmoPart p = held;
+  for (int k = 0; k < 1200; ++k) {
+    p.a_grav = {0, 0, -1e300};  // work far above any E
+    GizmoMfv::kick(p, dt);
+  }
+  EXPECT_EQ(p.energy, std::numeric_limits<double>::min());
+  EXPECT_EQ(p.m, held.m);
+  EXPECT_FALSE(GizmoMfv::is_vacuum(p));
 }

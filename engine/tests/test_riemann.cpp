@@ -668,3 +668,37 @@ TEST(RiemannVacuum, DegenerateStatesGiveFiniteFluxes) {
   const RiemannState a{1.0, {1.0, 0, 0}, 0.0}, b{2.0, {-1.0, 0, 0}, 0.0};
   for (Solver s : kAllSolvers) EXPECT_TRUE(flux_finite(lab_flux(s, a, b, kX, {}, kGamma53)));
 }
+
+// GIZMO-MFV's cold collapse (stress/README.md): the thermal-energy floor halves a surface
+// particle's E at every kick, its face pressure falls to a denormal 4e-313 next to gas at 2.6e-4,
+// p*/P_K overflowed, a_K q_K = inf made S* and the mass flux NaN, and one NaN mass made every
+// gravity acceleration NaN. The wave speed is now finite and continuous as P_K -> 0+: the flux
+// against a denormal pressure equals the one against 1e-290 (where nothing overflows) to
+// round-off, for both sides and every solver.
+TEST(RiemannHllc, DenormalPressureNextToHotGasGivesFiniteFlux) {
+  const Vec3 n = Vec3{1, 2, 2} * (1.0 / 3.0);
+  const Vec3 v_f{0.01, -0.02, 0.0};
+  const RiemannState hot{0.1937, 0.004 * n, 2.6e-4};
+  for (const bool cold_on_right : {true, false}) {
+    auto cold = [&](double P) { return RiemannState{0.1642, -0.008 * n, P}; };
+    for (Solver s : kAllSolvers) {
+      auto flux = [&](double P) {
+        return cold_on_right ? lab_flux(s, hot, cold(P), n, v_f, kGamma53) : lab_flux(s, cold(P), hot, n, v_f, kGamma53);
+      };
+      const Flux denormal = flux(4.12605e-313), tiny = flux(1e-290);
+      ASSERT_TRUE(flux_finite(denormal)) << "solver " << static_cast<int>(s);
+      expect_flux_near(denormal, tiny, 1e-12, 1.0, "denormal pressure");
+      if (s != Solver::mfm) {
+        EXPECT_NE(denormal.mass, 0.0);  // the compression moves mass
+      }
+    }
+  }
+  // The wave speed itself: a_K q_K -> sqrt(gamma c p* / rho_K) as P_K -> 0+, c = (gamma+1)/(2 gamma).
+  const double pstar = 1.5e-4, rho = 0.1642;
+  const double limit = std::sqrt(0.5 * (kGamma53 + 1.0) * pstar / rho);
+  const double a = std::sqrt(kGamma53 * 4e-313 / rho);
+  const double q = std::sqrt(1.0 + 0.5 * (kGamma53 + 1.0) / kGamma53 * (pstar / 4e-313 - 1.0));
+  EXPECT_FALSE(std::isfinite(a * q));
+  EXPECT_NEAR(shock_speed(a, q, 4e-313, rho, pstar, kGamma53), limit, 1e-15 * limit);
+  EXPECT_EQ(shock_speed(0.5, 2.0, 0.1, rho, pstar, kGamma53), 1.0);  // finite: unchanged
+}

@@ -183,7 +183,9 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
       const double SL = uL + SLmuL, SR = uR + SRmuR;
       const double den = rhoL * SLmuL - rhoR * SRmuR;
       const double Sstar = (PR - PL + rhoL * uL * SLmuL - rhoR * uR * SRmuR) / den;
-      const double scalar = vacuum + (den < 0.0 ? 0.0 : 1.0);
+      // Lanes where p*/P_K overflowed (a denormal face pressure) go to the scalar flux too, whose
+      // shock_speed (riemann_hllc.hpp) gives a_K q_K without the overflow.
+      const double scalar = vacuum + (den < 0.0 ? 0.0 : 1.0) + (SRmuR - SLmuL < HUGE_VAL ? 0.0 : 1.0);
       const double vf_n = vfx * nx + vfy * ny + vfz * nz;
 
       double Fm, Fx, Fy, Fz, FE;

@@ -10,6 +10,7 @@
 // drift predicts the primitives from their gradients.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string_view>
 #include <vector>
@@ -123,24 +124,31 @@ struct GizmoScheme {
 
   // Half-kick (docs/physics.md 2.5 "Kick"): gravity with the mass before the flux update, then the
   // fluxes, the energy floor and the rescue; v_full = p/m; w_corr = 1.
+  // MFV's gravity work of the mass fluxes, -1/2 dt (sum_j F_m,ij x_ij) . a_grav, is part of the
+  // energy change the floor bounds, as in Hopkins' GIZMO (kicks.c: dEnt_Gravity is in du_tot
+  // before "lose at most half"). Outside the floor it drained the cold free surface of the
+  // collapsing sphere: a constant -2.6e-9 per step on E = 3e-8 took E below 0 at t = 0.088, and
+  // the rescue made 24 particles vacuum (stress/README.md).
   static void kick(Part& p, double dt) {
     p.momentum += (p.m * dt) * p.a_grav;
-    if constexpr (Policy::mass_flux) p.energy -= 0.5 * dt * dot(p.mass_flux_dx, p.a_grav);
+    double dE_gravity = 0;
+    if constexpr (Policy::mass_flux) dE_gravity = -(0.5 * dt * dot(p.mass_flux_dx, p.a_grav));
     if (!p.exchange_mode) {
       p.m += p.dm_dt * dt;
       p.momentum += p.dp_dt * dt;
-      p.energy = floored_energy(p, p.energy + p.dE_dt * dt);
+      p.energy = floored_energy(p, p.energy + dE_gravity + p.dE_dt * dt);
       finish_kick(p);
     } else if (p.flux_dt >= 0) {  // kick2 closing a step: apply the exchanged fluxes once
       p.m += p.exchange_m;
       p.momentum += Vec3{p.exchange_p[0], p.exchange_p[1], p.exchange_p[2]};
-      p.energy = floored_energy(p, p.energy + p.exchange_E);
+      p.energy = floored_energy(p, p.energy + dE_gravity + p.exchange_E);
       p.exchange_m = p.exchange_E = 0;
       p.exchange_p = {};
       p.flux_dt = -1;
       finish_kick(p);
       primitives_from_conserved(p);  // the gradient drift starts from the updated state
     } else {
+      p.energy = floored_energy(p, p.energy + dE_gravity);
       finish_kick(p);
     }
   }
@@ -213,9 +221,16 @@ struct GizmoScheme {
   }
 
  private:
-  // E after an update to `updated`: at least half the current E with the floor on.
+  // E after an update to `updated`: at least half the current E with the floor on, and never below
+  // the smallest normal double once positive. Halving alone reaches 0 by underflow: the cold
+  // collapse's surface particles, whose MFV gravity work exceeds E at every kick, went from
+  // E = 3e-8 to 0 in about 1000 halvings (t = 0.42), and zero E made them vacuum (their mass and
+  // momentum deleted; stress/README.md). GIZMO's kick, whose floor this is, has no such rescue:
+  // the particle stays (almost) pressureless gas with its mass and momentum.
   static double floored_energy(const Part& p, double updated) {
-    return p.energy_floor ? std::max(updated, 0.5 * p.energy) : updated;
+    if (!p.energy_floor) return updated;
+    const double floored = std::max(updated, 0.5 * p.energy);
+    return p.energy > 0 ? std::max(floored, std::numeric_limits<double>::min()) : floored;
   }
   static void finish_kick(Part& p) {
     if (p.energy < 0) p.energy = 0;  // E >= m u_min, u_min = 0

@@ -31,6 +31,19 @@ struct WaveEstimates {
   double Sstar = 0;       ///< contact speed
 };
 
+/// a_K q_K, the speed of the K wave relative to u_K. q_K = sqrt(1 + c (p*/P_K - 1)) overflows when P_K
+/// is a few hundred orders of magnitude below p* (a denormal face pressure next to gas the thermal
+/// energy floor has halved at every kick: GIZMO-MFV's cold collapse, stress/README.md), and
+/// a_K q_K = 0 x inf then made S* and the flux NaN. The same product written without dividing by
+/// P_K, sqrt(gamma (P_K + c (p* - P_K)) / rho_K), is finite; it is used only where the usual form
+/// is not, so every other face keeps its bits.
+inline double shock_speed(double a, double q, double P, double rho, double pstar, double gamma) {
+  const double speed = a * q;
+  if (std::isfinite(speed)) return speed;
+  const double shock_coeff = 0.5 * (gamma + 1.0) / gamma;
+  return std::sqrt(gamma * (P + shock_coeff * (pstar - P)) / rho);
+}
+
 /// Wave estimates from the normal velocities and sound speeds of two non-vacuum states.
 inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R, double uL, double uR, double aL,
                                     double aR, double gamma) {
@@ -46,8 +59,8 @@ inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R
   const double shock_coeff = 0.5 * (gamma + 1.0) / gamma;
   if (w.pstar > L.P && L.P > 0.0) w.qL = std::sqrt(1.0 + shock_coeff * (w.pstar / L.P - 1.0));
   if (w.pstar > R.P && R.P > 0.0) w.qR = std::sqrt(1.0 + shock_coeff * (w.pstar / R.P - 1.0));
-  const double SLmuL = -aL * w.qL;  // S_L - u_L
-  const double SRmuR = aR * w.qR;   // S_R - u_R
+  const double SLmuL = -shock_speed(aL, w.qL, L.P, L.rho, w.pstar, gamma);  // S_L - u_L
+  const double SRmuR = shock_speed(aR, w.qR, R.P, R.rho, w.pstar, gamma);    // S_R - u_R
   w.SL = uL + SLmuL;
   w.SR = uR + SRmuR;
   const double den = L.rho * SLmuL - R.rho * SRmuR;  // = -(rho_L a_L q_L + rho_R a_R q_R) <= 0
