@@ -270,8 +270,7 @@ std::vector<BadInput> catalogue() {
       // sanitized build (abort_on_error=1) sees the overrun and the child aborts (signal 6).
       {"IcCrashesLibhdf5NullMemcpy", "", "", copy_ic("libhdf5_crashes/null_memcpy_in_H5F__accum_read.hdf5"),
        "the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
-      {"IcCrashesLibhdf5NullMemcpyContiguousRead", "", "",
-       copy_ic("libhdf5_crashes/null_memcpy_in_H5VM_memcpyvv.hdf5"),
+      {"IcCrashesLibhdf5NullMemcpyContiguousRead", "", "", copy_ic("libhdf5_crashes/null_memcpy_in_H5VM_memcpyvv.hdf5"),
        "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
       {"IcCrashesLibhdf5StrdupOverflow", "", "", copy_ic("corpus/fuzz_ic_bytes/libhdf5_strdup_overflow.hdf5"),
        "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
