@@ -29,10 +29,14 @@ if(ARENA_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ARENA_TESTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
-  # Label "slow": suites of whole runs that take minutes (the restart suite was most of ctest's
-  # time, 1460 of the first 1570 s of a loaded run). scripts/test.sh runs them once, in Release,
-  # and the sanitized build runs the rest (ctest -LE slow). Everything else is labelled "fast".
-  set(ARENA_SLOW_TESTS test_restart)
+  # Labels for scripts/test.sh: every test runs in the Release build; the sanitized build
+  # (AddressSanitizer + UBSan) runs those labelled "sanitize": the unit tests of the parts that
+  # handle memory and input (readers, writers, lists, trees, gravity, restart pieces, the command
+  # line), the derivative checks (the density and force loops of every scheme and kernel) and a
+  # short whole run of every scheme at one and two threads (test_thread_count). The physics
+  # suites (many runs of seconds to minutes, labelled "physics") run once, in Release: under the
+  # sanitizers they took most of the test command's time, running loops the short runs also run.
+  set(ARENA_PHYSICS_TESTS test_anarchy_pu test_gizmo test_restart test_simulation)
   foreach(test_source ${ARENA_TESTS_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
     add_executable(${test_name} ${test_source})
@@ -40,10 +44,12 @@ if(ARENA_TESTS)
     target_compile_definitions(${test_name} PRIVATE ARENA_BINARY="$<TARGET_FILE:arena>"
       ARENA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(${test_name} arena)
-    set(test_label fast)
-    if(test_name IN_LIST ARENA_SLOW_TESTS)
-      set(test_label slow)
+    set(test_label sanitize)
+    if(test_name IN_LIST ARENA_PHYSICS_TESTS)
+      set(test_label physics)
     endif()
-    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${test_label})
+    # PRE_TEST: ctest lists the cases when it runs, with the labels of this file as it is now (a
+    # label change must not wait for each test binary to be relinked).
+    gtest_discover_tests(${test_name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${test_label})
   endforeach()
 endif()

@@ -1,7 +1,6 @@
 // Tests of the GIZMO schemes (hydro/gizmo/; docs/physics.md 2.5-2.7): gradients, slope limiters,
 // face geometry, and whole-engine runs for conservation and equilibrium.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -579,28 +578,6 @@ TYPED_TEST(GizmoRun, ConservativeExchangeConservesWithIndividualSteps) {
   std::cout << "[ info ] " << S::name << " exchange, " << bins.size() << " bins: momentum drift "
             << norm(t1.momentum - t0.momentum) / t0.momentum_scale << " energy " << (t1.energy - t0.energy) / t0.energy
             << "\n";
-}
-
-// One thread or two, the same bits (the SPH schemes': test_simulation.cpp). The hot spot spreads
-// the particles over several time bins: the symmetric loop meets inactive partners too.
-TYPED_TEST(GizmoRun, ThreadCountDoesNotChangeResults) {
-  using S = TypeParam;
-  const auto ic = test::stirred_box(8, 60.0);
-  omp_set_num_threads(1);
-  const auto one = run<S>(ic, test::config_for("gizmo_one_thread", 0.01));
-  omp_set_num_threads(2);
-  const auto two = run<S>(ic, test::config_for("gizmo_two_threads", 0.01));
-  std::set<int> bins;
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    bins.insert(one[i].time_bin);
-    for (int a = 0; a < 3; ++a) {
-      ASSERT_EQ(one[i].x[a], two[i].x[a]) << "particle " << one[i].id;
-      ASSERT_EQ(one[i].momentum[a], two[i].momentum[a]) << "particle " << one[i].id;
-    }
-    ASSERT_EQ(one[i].m, two[i].m) << "particle " << one[i].id;
-    ASSERT_EQ(one[i].energy, two[i].energy) << "particle " << one[i].id;
-  }
-  EXPECT_GT(bins.size(), 1u) << "individual time steps";
 }
 
 // The symmetric flux loop takes its pairs from the Verlet lists: a skin so thin that the lists

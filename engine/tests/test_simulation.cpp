@@ -1,11 +1,8 @@
 // Whole-engine physics checks on small runs: equilibrium, conservation, time-bin hierarchy and
-// thread-count independence, for every SPH scheme (issue 2 test list).
+// neighbour-list independence, for every SPH scheme (issue 2 test list; thread counts:
+// test_thread_count.cpp).
 #include <gtest/gtest.h>
-#include <omp.h>
 
-#include <set>
-
-#include "hydro/anarchy_pu.hpp"
 #include "hydro/density_sph.hpp"
 #include "hydro/pressure_energy.hpp"
 #include "sim_helpers.hpp"
@@ -265,34 +262,4 @@ TYPED_TEST(SchemeTest, VsigRatioLimiterWakesSlowNeighboursOntoTheSmallestBin) {
     ASSERT_EQ(bins[i].x.x, ratio[i].x.x) << "particle " << bins[i].id;
     ASSERT_EQ(bins[i].v.y, ratio[i].v.y) << "particle " << bins[i].id;
   }
-}
-
-// One thread or two, the same bits, for every SPH scheme (GIZMO's: test_gizmo.cpp). The hot spot
-// spreads the particles over several time bins, so that the force loop also meets inactive
-// partners: ANARCHY-PU's conservative diffusion exchange gives those a share, which must be added
-// in the same order whatever the thread count (sim/force_loop.hpp, InactiveShare).
-template <class S>
-class ThreadCountTest : public ::testing::Test {};
-using AllSphSchemes = ::testing::Types<DensityEnergy, DensityEntropy, PressureEnergy, AnarchyPu>;
-TYPED_TEST_SUITE(ThreadCountTest, AllSphSchemes);
-
-TYPED_TEST(ThreadCountTest, ThreadCountDoesNotChangeResults) {
-  using S = TypeParam;
-  const auto ic = test::stirred_box(10, 60.0);
-  omp_set_num_threads(1);
-  const auto one = run<S>(ic, test::config_for("one_thread", 0.02));
-  omp_set_num_threads(2);
-  const auto two = run<S>(ic, test::config_for("two_threads", 0.02));
-  std::set<int> bins;
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    bins.insert(one[i].time_bin);
-    for (int a = 0; a < 3; ++a) {
-      ASSERT_EQ(one[i].x[a], two[i].x[a]) << "particle " << one[i].id;
-      ASSERT_EQ(one[i].v[a], two[i].v[a]) << "particle " << one[i].id;
-    }
-    ASSERT_EQ(one[i].rho, two[i].rho) << "particle " << one[i].id;
-    ASSERT_EQ(one[i].h, two[i].h) << "particle " << one[i].id;
-    ASSERT_EQ(S::internal_energy(one[i]), S::internal_energy(two[i])) << "particle " << one[i].id;
-  }
-  EXPECT_GT(bins.size(), 1u) << "individual time steps";
 }
