@@ -35,7 +35,6 @@ from study_config import private_config as _private_config
 from toolbox import engine
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-TINY_TIMEOUT = 1500  # seconds
 
 pytestmark = pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)")
 
@@ -111,18 +110,9 @@ def expected_job_counts(cfg: dict, schemes: list[str]) -> Counter:
 
 # --------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory) -> dict:
-    """Run the tiny study once in a private working directory."""
-    tmp = tmp_path_factory.mktemp("tiny_study")
-    config = _private_config(tmp, "tiny")
-    start = time.time()
-    proc = _snakemake(tmp, config, "--cores", "2", timeout=TINY_TIMEOUT)
-    elapsed = time.time() - start
-    (tmp / "snakemake.out").write_text(proc.stdout + proc.stderr)
-    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-5000:]
-    cfg = yaml.safe_load(config.read_text())
-    return {"dir": tmp, "config": config, "cfg": cfg, "results": tmp / "results" / cfg["study"],
-            "elapsed": elapsed}
+def tiny(tiny_study) -> dict:
+    """The tiny study, run once per session (conftest.py; test_slurm.py compares with it)."""
+    return tiny_study
 
 
 def _records(results: Path) -> dict[str, dict]:

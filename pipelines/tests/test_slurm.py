@@ -4,9 +4,10 @@ The module starts its own cluster from Debian's slurm-wlm and munge (scripts/slu
 its own slurm.conf, munge key, munged, slurmctld and slurmd in a temporary directory) and stops the
 three daemons by their PIDs at the end. Skipped only when those binaries are absent.
 
-- The tiny study (configs/tiny.yaml) runs through `--profile profiles/slurm`, every job (each engine
-  run included) its own SLURM job, side by side with a local run of the same study; the two
-  scores.csv agree bit for bit in every L1 column and in every run's status.
+- du's half of the tiny study (configs/tiny.yaml: every test, glass, scan run and the failing run
+  of du) runs through `--profile profiles/slurm`, every job (each engine run included) its own
+  SLURM job; its scores.csv and the local run's du rows (conftest.py's tiny_study, which
+  test_pipeline.py checks) agree bit for bit in every L1 column and in every run's status.
 - While it runs, one engine job (the du 16^3 glass relaxation, a strict run whose statistics.txt is a
   declared output) gets an early SIGTERM (`scancel --batch --signal=TERM`, the way SLURM delivers
   the time-limit warning of --signal=B:TERM@...): it writes a restart file, exits 3, the job requeues
@@ -44,6 +45,7 @@ SBIN = os.pathsep.join([os.environ.get("PATH", ""), "/usr/sbin", "/sbin"])
 NEEDED = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scontrol", "scancel", "sinfo")
 MISSING = [b for b in NEEDED if shutil.which(b, path=SBIN) is None]
 STUDY_TIMEOUT = 2400  # seconds, the tiny study through the scheduler
+SLURM_SCHEME = "du"  # the part of the tiny study that goes through the scheduler
 
 pytestmark = [
     pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)"),
@@ -146,18 +148,21 @@ def cluster(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def studies(cluster, tmp_path_factory):
-    """The tiny study twice, side by side: locally (--cores 2) and through the SLURM profile.
+def studies(cluster, tiny_study, tmp_path_factory):
+    """The tiny study through the SLURM profile, and its local run (--cores 2; conftest.py's, run
+    once per session and shared with test_pipeline.py).
 
     While the SLURM study runs, the du 16^3 glass job gets SIGTERM once its engine is stepping."""
-    local_dir = tmp_path_factory.mktemp("tiny_local")
+    local_dir = tiny_study["dir"]
     slurm_dir = tmp_path_factory.mktemp("tiny_slurm")
-    local_cfg, slurm_cfg = _private_config(local_dir, "tiny"), _private_config(slurm_dir, "tiny")
-    cfg = yaml.safe_load(local_cfg.read_text())
+    cfg = tiny_study["cfg"]
+    # du's half of the study (every test, its glasses, its scan runs, the failing run): every
+    # kind of job the profile submits, in half the jobs (each costs a Snakemake start in the job).
+    scan = [dict(entry, schemes=[s for s in entry["schemes"] if s == SLURM_SCHEME]) for entry in cfg["scan"]]
+    slurm_cfg = _private_config(slurm_dir, "tiny", schemes=[SLURM_SCHEME],
+                                scan=[entry for entry in scan if entry["schemes"]])
     env = cluster["env"]
     start = time.time()
-    local = subprocess.Popen(_snakemake_cmd(local_dir, local_cfg, "--cores", "2"), cwd=local_dir,
-                             stdout=open(local_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
     slurm = subprocess.Popen(_snakemake_cmd(slurm_dir, slurm_cfg, "--profile", str(PROFILE)), cwd=slurm_dir,
                              env=env, stdout=open(slurm_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
     signalled, engine_seen = None, None
@@ -176,14 +181,11 @@ def studies(cluster, tmp_path_factory):
             time.sleep(0.1)
         slurm.wait(timeout=max(1, STUDY_TIMEOUT - (time.time() - start)))
         slurm_elapsed = time.time() - start
-        local.wait(timeout=STUDY_TIMEOUT)
     finally:
-        for p in (local, slurm):
-            if p.poll() is None:
-                p.terminate()
+        if slurm.poll() is None:
+            slurm.terminate()
     slurm_out = (slurm_dir / "snakemake.out").read_text()
     assert slurm.returncode == 0, slurm_out[-5000:]
-    assert local.returncode == 0, (local_dir / "snakemake.out").read_text()[-5000:]
     return {"cfg": cfg, "local": local_dir, "slurm": slurm_dir, "signalled": signalled,
             "slurm_out": slurm_out, "elapsed": slurm_elapsed, "env": env}
 
@@ -191,16 +193,17 @@ def studies(cluster, tmp_path_factory):
 # --------------------------------------------------------------------------- tests
 def test_tiny_study_scores_match_a_local_run_bit_for_bit(studies):
     study = studies["cfg"]["study"]
-    local = _scores(studies["local"] / "results" / study / "scores.csv")
+    everything = _scores(studies["local"] / "results" / study / "scores.csv")
+    local = {key: row for key, row in everything.items() if row["scheme"] == SLURM_SCHEME}
     slurm = _scores(studies["slurm"] / "results" / study / "scores.csv")
-    assert set(local) == set(slurm)
+    assert local and set(local) == set(slurm)
     l1_columns = [c for c in next(iter(local.values())) if c.startswith("l1_")]
     assert l1_columns
     for key in local:
         for col in l1_columns + ["status", "steps", "particle_updates", "num_particles"]:
             assert slurm[key][col] == local[key][col], (key, col, slurm[key][col], local[key][col])
-    assert sum(1 for r in local.values() if r["status"] == "failed") == 1  # tiny.yaml's dt_min run
-    print(f"tiny study through SLURM: {studies['elapsed']:.0f} s (side by side with the local run)")
+    assert sum(1 for r in slurm.values() if r["status"] == "failed") == 1  # tiny.yaml's dt_min run
+    print(f"tiny study through SLURM: {studies['elapsed']:.0f} s")
 
 
 def test_every_engine_run_is_its_own_slurm_job(studies):
