@@ -731,8 +731,8 @@ TEST(GizmoDrift, GravityDriftOptionCountsEarlierIntervalsAgainForMfvOnly) {
 // MFM has no mass flux and no such term.
 TEST(GizmoKick, MfvGravityWorkOfTheMassFluxIsInsideTheEnergyFloor) {
   auto params_of = [](bool floor) {
-    auto file = ParameterFile::from_string(std::string("Gizmo:\n  thermal_energy_floor: ") +
-                                           (floor ? "true" : "false") + "\n");
+    auto file =
+        ParameterFile::from_string(std::string("Gizmo:\n  thermal_energy_floor: ") + (floor ? "true" : "false") + "\n");
     return gizmo::read_params(file);
   };
   const double dt = 0.01, E = 1e-6;
@@ -742,7 +742,7 @@ TEST(GizmoKick, MfvGravityWorkOfTheMassFluxIsInsideTheEnergyFloor) {
     p.m = 1e-3, p.volume = 1e-3, p.rho = 1.0, p.P = 2.0 / 3.0 * E / p.volume, p.energy = E;
     p.momentum = {0, 0, 1e-5};
     S::prepare_force(p, params_of(floor), 0.0);
-    p.mass_flux_dx = {0, 0, -1.0};  // mass arriving from below: F_m x_ij points up
+    p.mass_flux_dx = {0, 0, -1.0};     // mass arriving from below: F_m x_ij points up
     p.a_grav = {0, 0, -4.0 * E / dt};  // work -(dt/2) (-1)(-4 E/dt) = -2 E
     S::kick(p, dt);
     return p;

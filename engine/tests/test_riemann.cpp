@@ -683,7 +683,8 @@ TEST(RiemannHllc, DenormalPressureNextToHotGasGivesFiniteFlux) {
     auto cold = [&](double P) { return RiemannState{0.1642, -0.008 * n, P}; };
     for (Solver s : kAllSolvers) {
       auto flux = [&](double P) {
-        return cold_on_right ? lab_flux(s, hot, cold(P), n, v_f, kGamma53) : lab_flux(s, cold(P), hot, n, v_f, kGamma53);
+        return cold_on_right ? lab_flux(s, hot, cold(P), n, v_f, kGamma53)
+                             : lab_flux(s, cold(P), hot, n, v_f, kGamma53);
       };
       const Flux denormal = flux(4.12605e-313), tiny = flux(1e-290);
       ASSERT_TRUE(flux_finite(denormal)) << "solver " << static_cast<int>(s);

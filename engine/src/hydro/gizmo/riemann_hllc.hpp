@@ -60,7 +60,7 @@ inline WaveEstimates wave_estimates(const RiemannState& L, const RiemannState& R
   if (w.pstar > L.P && L.P > 0.0) w.qL = std::sqrt(1.0 + shock_coeff * (w.pstar / L.P - 1.0));
   if (w.pstar > R.P && R.P > 0.0) w.qR = std::sqrt(1.0 + shock_coeff * (w.pstar / R.P - 1.0));
   const double SLmuL = -shock_speed(aL, w.qL, L.P, L.rho, w.pstar, gamma);  // S_L - u_L
-  const double SRmuR = shock_speed(aR, w.qR, R.P, R.rho, w.pstar, gamma);    // S_R - u_R
+  const double SRmuR = shock_speed(aR, w.qR, R.P, R.rho, w.pstar, gamma);   // S_R - u_R
   w.SL = uL + SLmuL;
   w.SR = uR + SRmuR;
   const double den = L.rho * SLmuL - R.rho * SRmuR;  // = -(rho_L a_L q_L + rho_R a_R q_R) <= 0
