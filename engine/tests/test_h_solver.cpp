@@ -64,9 +64,7 @@ NeighbourList lattice_neighbours(double R, unsigned seed) {
         if (a == 0 && b == 0 && c == 0) continue;
         const Vec3 dx{a + jitter(rng), b + jitter(rng), c + jitter(rng)};
         if (norm(dx) >= R) continue;
-        NeighbourEntry* e = list.room(1);
-        e->j = j++, e->dx = dx, e->r = norm(dx);
-        list.keep(1);
+        list.push(j++, dx, norm(dx));
       }
   return list;
 }
@@ -90,7 +88,7 @@ TEST(HSolver, JumpToHMaxKeepsTheLastDensities) {
   number_density<K>(copy, result.density_h, n, dn_dh, neighbours);
   EXPECT_DOUBLE_EQ(result.n, n);
   EXPECT_DOUBLE_EQ(result.dn_dh, dn_dh);
-  for (std::size_t k = 0; k < list.size(); ++k) EXPECT_EQ(list.begin()[k].W.w, copy.begin()[k].W.w);
+  for (std::size_t k = 0; k < list.size(); ++k) EXPECT_EQ(list.w()[k], copy.w()[k]);
 }
 
 // docs/physics.md 1.5: the grad-h guard fires for h > 0.9999 h_max, not only on a capped h.

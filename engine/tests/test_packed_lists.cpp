@@ -1,6 +1,7 @@
 // PackedLists (neighbours/packed_lists.hpp): every list reads back as written, in order, whatever
 // the steps between entries (each form and its edges), the list lengths (longer than a block) or
-// the threads writing at once, and again after a reset reuses the blocks.
+// the threads writing at once, and again after a reset reuses the blocks; read one at a time or
+// in bulk (decode_into).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -44,6 +45,9 @@ void check(const PackedLists& packed, const std::vector<std::vector<std::uint32_
     const auto list = packed.of(i);
     ASSERT_EQ(list.size(), lists[i].size()) << "particle " << i;
     EXPECT_EQ(std::vector<std::uint32_t>(list.begin(), list.end()), lists[i]) << "particle " << i;
+    std::vector<std::uint32_t> bulk(list.size());  // the loops' bulk read
+    list.decode_into(bulk.data());
+    EXPECT_EQ(bulk, lists[i]) << "particle " << i << ", decode_into";
   }
 }
 

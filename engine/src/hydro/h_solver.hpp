@@ -14,35 +14,55 @@
 
 namespace arena {
 
-struct NeighbourEntry {  // one cache line
-  std::uint32_t j;
-  Vec3 dx;  // x_i - x_j
-  double r;
-  kernels::KernelValue W;  // at the h of the latest number-density evaluation (0 beyond H)
-};
-
-// A particle's gathered neighbours. The storage keeps its largest size, so that a gather writes
-// each candidate's slot first and then keeps it or not, without a branch per candidate (about
-// one candidate in five or six falls outside the radius, at random). A gather leaves the kernel
+// A particle's gathered neighbours, as columns (one array per field): the h solve's kernel
+// evaluations run over them in SIMD lanes (number_density), and only the sums stay scalar, in
+// the entries' order. The storage keeps its largest size, so that a gather writes each
+// candidate's slot first and then keeps it or not, without a branch per candidate (about one
+// candidate in five or six falls outside the radius, at random). A gather leaves the kernel
 // values unset: number_density sets them.
 class NeighbourList {
  public:
   void clear() { size_ = 0; }
-  // The first free slot, with room for `extra` entries from it.
-  NeighbourEntry* room(std::size_t extra) {
-    if (size_ + extra > storage_.size()) storage_.resize(std::max(2 * storage_.size(), size_ + extra));
-    return storage_.data() + size_;
+  // Room for `extra` entries after the kept ones (from index size()); the columns' pointers
+  // stay valid until the next call.
+  void room(std::size_t extra) {
+    if (size_ + extra <= capacity_) return;
+    capacity_ = std::max(2 * capacity_, size_ + extra);
+    for (auto* column : {&dx_, &dy_, &dz_, &r_, &w_, &dw_dr_, &dw_dh_}) column->resize(capacity_);
+    j_.resize(capacity_);
   }
   void keep(std::size_t count) { size_ += count; }
   std::size_t size() const { return size_; }
-  NeighbourEntry* begin() { return storage_.data(); }
-  NeighbourEntry* end() { return storage_.data() + size_; }
-  const NeighbourEntry* begin() const { return storage_.data(); }
-  const NeighbourEntry* end() const { return storage_.data() + size_; }
+  // One entry at the end (tests and single additions).
+  void push(std::uint32_t j, const Vec3& dx, double r) {
+    room(1);
+    j_[size_] = j, dx_[size_] = dx.x, dy_[size_] = dx.y, dz_[size_] = dx.z, r_[size_] = r;
+    keep(1);
+  }
+
+  // The columns: neighbour index, x_i - x_j, r, and the kernel values at the h of the latest
+  // number-density evaluation (0 beyond H).
+  std::uint32_t* j() { return j_.data(); }
+  double* dx() { return dx_.data(); }
+  double* dy() { return dy_.data(); }
+  double* dz() { return dz_.data(); }
+  double* r() { return r_.data(); }
+  double* w() { return w_.data(); }
+  double* dw_dr() { return dw_dr_.data(); }
+  double* dw_dh() { return dw_dh_.data(); }
+  const std::uint32_t* j() const { return j_.data(); }
+  const double* r() const { return r_.data(); }
+  const double* w() const { return w_.data(); }
+
+  std::uint32_t neighbour(std::size_t k) const { return j_[k]; }
+  Vec3 separation(std::size_t k) const { return Vec3{dx_[k], dy_[k], dz_[k]}; }
+  double distance(std::size_t k) const { return r_[k]; }
+  kernels::KernelValue W(std::size_t k) const { return {w_[k], dw_dr_[k], dw_dh_[k]}; }
 
  private:
-  std::vector<NeighbourEntry> storage_;
-  std::size_t size_ = 0;
+  std::vector<std::uint32_t> j_;
+  std::vector<double> dx_, dy_, dz_, r_, w_, dw_dr_, dw_dh_;
+  std::size_t size_ = 0, capacity_ = 0;
 };
 
 struct HSolverParams {
@@ -76,11 +96,18 @@ constexpr double h_max_guard = 0.9999;
 template <kernels::Kernel K>
 inline void number_density(NeighbourList& list, double h, double& n, double& dn_dh, double& neighbour_sum) {
   const double h_inv = 1.0 / h;
-  double sum = 0, dsum = 0;
-  for (auto& e : list) {
-    e.W = kernels::evaluate<K>(e.r, h_inv);
-    sum += e.W.w;
-    dsum += e.W.dw_dh;
+  const std::size_t count = list.size();
+  const double* r = list.r();
+  double *w = list.w(), *dw_dr = list.dw_dr(), *dw_dh = list.dw_dh();
+#pragma omp simd
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto W = kernels::evaluate<K>(r[k], h_inv);
+    w[k] = W.w, dw_dr[k] = W.dw_dr, dw_dh[k] = W.dw_dh;
+  }
+  double sum = 0, dsum = 0;  // in the entries' order: the same bits whatever the lanes
+  for (std::size_t k = 0; k < count; ++k) {
+    sum += w[k];
+    dsum += dw_dh[k];
   }
   const double w0 = kernels::self_value<K>(h_inv);
   neighbour_sum = sum;

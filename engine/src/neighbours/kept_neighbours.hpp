@@ -23,10 +23,12 @@ class KeptNeighbours {
   void keep(std::uint32_t i, const NeighbourList& list) {
     thread_local std::vector<std::uint32_t> inside;
     inside.resize(list.size());
+    const std::uint32_t* j = list.j();
+    const double* w = list.w();
     std::uint32_t count = 0;
-    for (const auto& e : list) {  // without a branch: W > 0 is a coin toss near the support
-      inside[count] = e.j;
-      count += e.W.w > 0.0 ? 1 : 0;
+    for (std::size_t k = 0; k < list.size(); ++k) {  // without a branch: W > 0 is a coin toss near the support
+      inside[count] = j[k];
+      count += w[k] > 0.0 ? 1 : 0;
     }
     lists_.put(omp_get_thread_num(), i, inside.data(), count);
   }

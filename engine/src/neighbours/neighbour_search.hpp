@@ -264,25 +264,26 @@ class NeighbourSearch {
       complete = !drop_stale(own_hits) || radius <= covered_[leaf_of_[i]];
       hits = &own_hits;
     }
-    // Room for every candidate first, then a local count: the entries are written without a
-    // size kept in memory between them. (The h solve sets the kernel values of every entry.)
-    std::size_t bound = 0;
-    if (from_list)
-      bound = lists_.of(i).size();
-    else
-      for (const auto& hit : *hits) bound += hit.end - hit.begin;
-    NeighbourEntry* out = list.room(bound);
+    // Every candidate's separation and r^2 straight into the list's columns (candidate_columns:
+    // in SIMD lanes), then the entries within the radius moved up without a branch (about one
+    // candidate in five or six falls outside it, at random), then their distances' square roots
+    // in SIMD lanes. (The h solve sets the kernel values of every entry.)
+    list.room(candidate_bound(i, *hits, from_list));
+    const std::size_t first = list.size();
+    const Columns out{list.j() + first, list.dx() + first, list.dy() + first, list.dz() + first, list.r() + first};
+    std::size_t m = 0;
+    const bool skipped = candidate_columns(i, radius, WalkKind::gather, *hits, from_list, out, m);
     std::size_t n = 0;
     const double radius2 = radius * radius;
-    const bool skipped =
-        for_each_candidate(i, radius, WalkKind::gather, *hits, from_list, [&](std::uint32_t j, const Vec3& dx) {
-          const double r2 = norm2(dx);
-          NeighbourEntry& e = out[n];
-          e.j = j;
-          e.dx = dx;
-          e.r = std::sqrt(r2);
-          n += r2 < radius2 ? 1 : 0;
-        });
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t j = out.j[k];
+      const double x = out.dx[k], y = out.dy[k], z = out.dz[k], r2 = out.r2[k];
+      out.j[n] = j, out.dx[n] = x, out.dy[n] = y, out.dz[n] = z, out.r2[n] = r2;
+      n += r2 < radius2 ? 1 : 0;
+    }
+    double* r = out.r2;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) r[k] = std::sqrt(r[k]);
     list.keep(n);
     return complete && (!skipped || radius <= covered_[leaf_of_[i]]);
   }
@@ -303,42 +304,45 @@ class NeighbourSearch {
     TimeBin min_bin = no_bin, max_bin = 0;
     const double Hi = supports_[i];
     const double Hi2 = Hi * Hi;
-    // The partners first, without a branch per candidate (about half the candidates are
-    // partners, so a branch would be mispredicted about every other time); then the visits. The
-    // symmetric loop leaves about half of the partners to them, dropped without a branch too.
-    thread_local std::vector<Partner> partners;
+    // The candidates' separations and r^2 as columns (in SIMD lanes), then the partners among
+    // them, without a branch per candidate (about half the candidates are partners, so a branch
+    // would be mispredicted about every other time); then the visits. The symmetric loop leaves
+    // about half of the partners to them, dropped without a branch too.
+    thread_local CandidateStore store;
+    const Columns c = store.room(candidate_bound(i, hits, lists_in_use_));
+    std::size_t m = 0;
+    candidate_columns(i, Hi, WalkKind::symmetric, hits, lists_in_use_, c, m);
+    thread_local std::vector<std::uint32_t> partners;  // the partners' places in the columns
+    if (partners.size() < m) partners.resize(std::max(m, 2 * partners.size()));
     std::size_t n = 0;
-    for_each_candidate(i, Hi, WalkKind::symmetric, hits, lists_in_use_, [&](std::uint32_t j, const Vec3& dx) {
-      if (n == partners.size()) partners.resize(2 * n + 64);
-      const double r2 = norm2(dx);
-      const double Hj = supports_[j];
-      partners[n] = {j, dx, r2};
+    for (std::size_t k = 0; k < m; ++k) {
+      const double r2 = c.r2[k];
+      const double Hj = supports_[c.j[k]];
+      partners[n] = static_cast<std::uint32_t>(k);
       n += static_cast<std::size_t>((r2 < Hi2) | (r2 < Hj * Hj));
-    });
+    }
+    auto visit_partner = [&](std::size_t k) { visit(c.j[k], Vec3{c.dx[k], c.dy[k], c.dz[k]}, c.r2[k]); };
     auto extend_bins = [&](TimeBin bin) {
       min_bin = std::min(min_bin, bin > 0 ? bin : no_bin);
       max_bin = std::max(max_bin, bin);
     };
     if constexpr (std::is_same_v<std::decay_t<Skip>, std::decay_t<decltype(skip_none)>>) {
-      for (std::size_t k = 0; k < n; ++k) {
-        visit(partners[k].j, partners[k].dx, partners[k].r2);
-        extend_bins(partners_[partners[k].j].bin);
+      for (std::size_t p = 0; p < n; ++p) {
+        visit_partner(partners[p]);
+        extend_bins(partners_[c.j[partners[p]]].bin);
       }
     } else {
       thread_local std::vector<std::uint32_t> kept;
       kept.resize(n);
       std::size_t count = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t j = partners[k].j;
+      for (std::size_t p = 0; p < n; ++p) {
+        const std::uint32_t j = c.j[partners[p]];
         const PartnerState& state = partners_[j];
         extend_bins(state.bin);
-        kept[count] = static_cast<std::uint32_t>(k);
+        kept[count] = partners[p];
         count += static_cast<std::size_t>(!skip(j, state));
       }
-      for (std::size_t c = 0; c < count; ++c) {
-        const Partner& p = partners[kept[c]];
-        visit(p.j, p.dx, p.r2);
-      }
+      for (std::size_t k = 0; k < count; ++k) visit_partner(kept[k]);
     }
     pi.min_ngb_bin = min_bin == no_bin ? 0 : min_bin;
     pi.max_ngb_bin = max_bin;
@@ -420,10 +424,22 @@ class NeighbourSearch {
   }
 
  private:
-  struct Partner {
-    std::uint32_t j;
-    Vec3 dx;
-    double r2;
+  // A particle's candidates as columns: index, x_i - x_j, r^2.
+  struct Columns {
+    std::uint32_t* j;
+    double *dx, *dy, *dz, *r2;
+  };
+  // Per thread storage for the force partners' candidate columns (kept at its largest size).
+  struct CandidateStore {
+    std::vector<std::uint32_t> j;
+    std::vector<double> dx, dy, dz, r2;
+    Columns room(std::size_t m) {
+      if (j.size() < m) {
+        const std::size_t size = std::max(m, 2 * j.size());
+        j.resize(size), dx.resize(size), dy.resize(size), dz.resize(size), r2.resize(size);
+      }
+      return {j.data(), dx.data(), dy.data(), dz.data(), r2.data()};
+    }
   };
 
   // Drops the stale leaves from a walk's hits; returns whether it dropped any.
@@ -492,31 +508,76 @@ class NeighbourSearch {
     return (xi - xj) - hit.shift;
   }
 
-  // Calls f(j, dx) for every candidate partner j != i: i's list (from_list), else the particles
-  // of the hit leaves within `reach` of i (symmetric: within max(reach, leaf H)). Both orders
-  // are the tree-walk order, so the sums do not depend on the source. Returns whether it skipped
-  // stale list partners (the hits hold current leaves only).
-  template <class F>
-  bool for_each_candidate(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits,
-                          bool from_list, F&& f) const {
+  // At most how many candidates candidate_columns writes for particle i.
+  std::size_t candidate_bound(std::uint32_t i, const std::vector<LeafHit>& hits, bool from_list) const {
+    if (from_list) return lists_.of(i).size();
+    std::size_t bound = 0;
+    for (const auto& hit : hits) bound += hit.end - hit.begin;
+    return bound;
+  }
+
+  // Writes every candidate partner j != i into `out` (count of them in `count`), with x_i - x_j
+  // (nearest image) and r^2: i's list (from_list), else the particles of the hit leaves within
+  // `reach` of i (symmetric: within max(reach, leaf H)). Both orders are the tree-walk order, so
+  // the sums do not depend on the source. The indices first, then the separations of a list or
+  // a leaf in one loop in SIMD lanes (the same arithmetic as one at a time, so the same bits).
+  // Returns whether it skipped stale list partners (the hits hold current leaves only).
+  bool candidate_columns(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits,
+                         bool from_list, const Columns& out, std::size_t& count) const {
     const Vec3 xi = positions_[i];
+    const Vec3* x = positions_.data();
+    const Box box = box_;
+    std::uint32_t* oj = out.j;
+    double *ox = out.dx, *oy = out.dy, *oz = out.dz, *o2 = out.r2;
+    std::size_t n = 0;
+    bool skipped = false;
     if (from_list) {
-      bool skipped = false;
-      for (const auto j : lists_.of(i)) {
-        if (stale(j)) {
-          skipped = true;
-          continue;
+      const auto list = lists_.of(i);
+      list.decode_into(oj);
+      n = list.size();
+      if (!all_current_) {
+        std::size_t current = 0;
+        for (std::size_t k = 0; k < n; ++k) {  // a stale particle is nobody's partner
+          const std::uint32_t j = oj[k];
+          const bool is_stale = stale(j);
+          oj[current] = j;
+          skipped = skipped || is_stale;
+          current += is_stale ? 0 : 1;
         }
-        f(j, box_.nearest(xi - positions_[j]));
+        n = current;
       }
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec3 d = box.nearest(xi - x[oj[k]]);
+        ox[k] = d.x, oy[k] = d.y, oz[k] = d.z, o2[k] = norm2(d);
+      }
+      count = n;
       return skipped;
     }
     for (const auto& hit : hits) {
       const double R = kind == WalkKind::symmetric ? std::max(reach, hit.H_max) : reach;
       if (hit.distance2(xi) >= R * R) continue;
-      for (auto j = hit.begin; j < hit.end; ++j)
-        if (j != i) f(j, separation(xi, positions_[j], hit));
+      const std::size_t start = n;
+      for (auto j = hit.begin; j < hit.end; ++j) {
+        oj[n] = j;
+        n += j != i ? 1 : 0;
+      }
+      if (hit.needs_nearest_image) {
+#pragma omp simd
+        for (std::size_t k = start; k < n; ++k) {
+          const Vec3 d = box.nearest(xi - x[oj[k]]);
+          ox[k] = d.x, oy[k] = d.y, oz[k] = d.z, o2[k] = norm2(d);
+        }
+      } else {
+        const Vec3 shift = hit.shift;
+#pragma omp simd
+        for (std::size_t k = start; k < n; ++k) {
+          const Vec3 d = (xi - x[oj[k]]) - shift;
+          ox[k] = d.x, oy[k] = d.y, oz[k] = d.z, o2[k] = norm2(d);
+        }
+      }
     }
+    count = n;
     return false;
   }
 

@@ -25,6 +25,7 @@ namespace arena {
 class PackedList {
  public:
   static constexpr std::uint8_t two_bytes = 0x80, absolute = 0xC0;  // the first byte's tags
+  static std::uint32_t unzigzag(std::uint32_t z) { return (z >> 1) ^ (0U - (z & 1U)); }
 
   class iterator {
    public:
@@ -51,7 +52,6 @@ class PackedList {
     bool operator==(const iterator& o) const { return left_ == o.left_; }
 
    private:
-    static std::uint32_t unzigzag(std::uint32_t z) { return (z >> 1) ^ (0U - (z & 1U)); }
     // The entry at b_, from the one before it (value_); moves b_ past it.
     void decode() {
       const std::uint8_t first = b_[0];
@@ -72,6 +72,27 @@ class PackedList {
   };
 
   PackedList(const std::uint8_t* bytes, std::uint32_t i, std::uint32_t count) : bytes_(bytes), i_(i), count_(count) {}
+  // Every entry into out[0 .. size()), in order: the loops' bulk read, with the decoder's state in
+  // registers (an iterator kept in memory and a call per entry cost more than the entries' use).
+  void decode_into(std::uint32_t* out) const {
+    const std::uint8_t* b = bytes_;
+    std::uint32_t value = i_;
+    for (std::uint32_t k = 0; k < count_; ++k) {
+      const std::uint8_t first = b[0];
+      if (first < two_bytes) [[likely]] {
+        value += unzigzag(first);
+        b += 1;
+      } else if (first < absolute) {
+        value += unzigzag(static_cast<std::uint32_t>(first & 0x3FU) << 8 | b[1]);
+        b += 2;
+      } else {
+        value = static_cast<std::uint32_t>(b[1]) | static_cast<std::uint32_t>(b[2]) << 8 |
+                static_cast<std::uint32_t>(b[3]) << 16 | static_cast<std::uint32_t>(b[4]) << 24;
+        b += 5;
+      }
+      out[k] = value;
+    }
+  }
   iterator begin() const { return {bytes_, i_, count_}; }
   iterator end() const { return {bytes_, i_, 0}; }
   std::size_t size() const { return count_; }

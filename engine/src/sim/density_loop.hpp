@@ -151,16 +151,18 @@ class DensityLoop {
     S::density_reset(p);
     const double w0 = kernels::self_value<K>(h_inv);
     S::density_self(p, w0, -3.0 * w0 * h_inv);
-    thread_local std::vector<const NeighbourEntry*> inside;  // the entries within H, found without a branch
-    inside.resize(list.size());
+    thread_local std::vector<std::uint32_t> inside;  // the entries within H, found without a branch
+    const std::size_t count = list.size();
+    inside.resize(count);
+    const double* w = list.w();
     std::size_t pairs = 0;
-    for (const auto& e : list) {
-      inside[pairs] = &e;
-      pairs += e.W.w == 0.0 ? 0 : 1;
+    for (std::size_t k = 0; k < count; ++k) {
+      inside[pairs] = static_cast<std::uint32_t>(k);
+      pairs += w[k] == 0.0 ? 0 : 1;
     }
-    for (std::size_t k = 0; k < pairs; ++k) {
-      const NeighbourEntry& e = *inside[k];
-      S::density_pair(p, parts[e.j], DensityPair{e.dx, e.r, e.W});
+    for (std::size_t c = 0; c < pairs; ++c) {
+      const std::size_t k = inside[c];
+      S::density_pair(p, parts[list.neighbour(k)], DensityPair{list.separation(k), list.distance(k), list.W(k)});
     }
     S::density_finish(p, ctx);
     return pairs;

@@ -93,6 +93,10 @@ class ForceLoop {
   }
 
  private:
+  // The partners go through a ForcePairBatch (hydro/force_pair_batch.hpp): their kernel geometry
+  // (square root, 1/r, both kernel evaluations) in one vectorised loop per chunk, then the
+  // scheme's pair force one partner at a time, in tree-walk order as before (the same sums).
+  // 1/h_j is the partner state's (1.0 / h_j at the refit before this loop: the same bits).
   // share_for(j): where the pair leaves an inactive partner j its share (InactiveShare schemes).
   template <class ShareFor>
   static std::uint64_t force_particle(std::vector<Part>& parts, const Search& search, const typename S::Params& params,
@@ -101,15 +105,24 @@ class ForceLoop {
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
     const double Hi2 = search.support(i) * search.support(i);
+    ForcePairBatch batch;
+    auto flush = [&] {
+      batch.geometry<K>(hi_inv, Hi2);
+      for (int k = 0; k < batch.n; ++k) {
+        const std::uint32_t j = batch.j[k];
+        if constexpr (inactive_shares)
+          S::force_pair(pi, parts[j], batch.pair(k), params, share_for(j));
+        else
+          S::force_pair(pi, parts[j], batch.pair(k), params);
+      }
+      batch.n = 0;
+    };
     const auto pairs =
         search.for_each_force_partner(i, pi, hits, Search::skip_none, [&](std::uint32_t j, const Vec3& dx, double r2) {
-          const Part& pj = parts[j];
-          const auto geometry = force_pair_geometry<K>(dx, r2, hi_inv, Hi2, 1.0 / pj.h);
-          if constexpr (inactive_shares)
-            S::force_pair(pi, pj, geometry, params, share_for(j));
-          else
-            S::force_pair(pi, pj, geometry, params);
+          batch.add(j, false, dx, r2, search.partner(j).h_inv);
+          if (batch.full()) flush();
         });
+    if (batch.n > 0) flush();
     S::end_force(pi);
     return pairs;
   }
