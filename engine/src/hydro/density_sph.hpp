@@ -99,11 +99,26 @@ struct DensitySph {
     p.v_sig = p.c;
   }
 
+  // What the force loop reads of a partner, packed into one cache line for every particle before
+  // the loop (sim/force_loop.hpp): a partner's fields lie on four or five of its particle's lines.
+  // P / rho^2 with the grad-h factor is then taken once per particle, not once per pair, by the
+  // same operations (the same bits).
+  struct alignas(64) ForceSource {
+    Vec3 v;
+    double m, rho, c, balsara, P_over_rho2;
+  };
+  static ForceSource force_source(const Part& p) {
+    return {p.v, p.m, p.rho, p.c, p.balsara, p.f_gradh * p.P / (p.rho * p.rho)};
+  }
+
   // One side of the symmetric force pair (docs/physics.md 2.0-2.2).
-  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params&) {
+  static void force_pair(Part& pi, const Part& pj, const ForcePair& pair, const Params& params) {
+    force_pair(pi, force_source(pj), pair, params);
+  }
+  static void force_pair(Part& pi, const ForceSource& pj, const ForcePair& pair, const Params&) {
     const Vec3 v_ij = pi.v - pj.v;
     const double P_over_rho2_i = pi.f_gradh * pi.P / (pi.rho * pi.rho);
-    const double P_over_rho2_j = pj.f_gradh * pj.P / (pj.rho * pj.rho);
+    const double P_over_rho2_j = pj.P_over_rho2;
     const double gi = pair.dWi_dr * pair.r_inv;  // grad_i W_i = gi dx
     const double gj = pair.dWj_dr * pair.r_inv;  // grad_i W_j = gj dx
     const double g_mean = 0.5 * (gi + gj);

@@ -79,7 +79,9 @@ struct ViscousPair {
   double nu;     // >= 0
   double v_sig;  // c_i + c_j - beta mu_ij
 };
-inline ViscousPair viscosity(const SphPart& pi, const SphPart& pj, const Vec3& v_ij, const ForcePair& pair,
+// pj: the partner particle, or what the force loop packed of it (its c and rho).
+template <class Partner>
+inline ViscousPair viscosity(const SphPart& pi, const Partner& pj, const Vec3& v_ij, const ForcePair& pair,
                              double B_sum) {
   const double mu = std::min(dot(v_ij, pair.dx), 0.0) * pair.r_inv;
   const double v_sig = pi.c + pj.c - viscosity_beta * mu;

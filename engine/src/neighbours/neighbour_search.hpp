@@ -132,6 +132,8 @@ class NeighbourSearch {
   IntegerTime now() const { return now_; }
   IntegerTime leaf_tick(std::int32_t leaf) const { return leaf_tick_[leaf]; }
   bool all_current() const { return all_current_; }
+  // The leaves at this step's tick (every leaf when all_current()).
+  const std::vector<std::int32_t>& current_leaves() const { return current_leaves_; }
   // A new step at tick `now`: no leaf is current until drifted to it.
   void start_step(IntegerTime now) {
     now_ = now;
@@ -522,8 +524,8 @@ class NeighbourSearch {
   // the sums do not depend on the source. The indices first, then the separations of a list or
   // a leaf in one loop in SIMD lanes (the same arithmetic as one at a time, so the same bits).
   // Returns whether it skipped stale list partners (the hits hold current leaves only).
-  bool candidate_columns(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits,
-                         bool from_list, const Columns& out, std::size_t& count) const {
+  bool candidate_columns(std::uint32_t i, double reach, WalkKind kind, const std::vector<LeafHit>& hits, bool from_list,
+                         const Columns& out, std::size_t& count) const {
     const Vec3 xi = positions_[i];
     const Vec3* x = positions_.data();
     const Box box = box_;

@@ -55,6 +55,9 @@ class ForceLoop {
   using Search = NeighbourSearch<Part, K>;
   static constexpr bool symmetric = requires { typename S::PairShare; };
   static constexpr bool inactive_shares = requires { typename S::InactiveShare; };
+  // A scheme whose force_pair reads a partner through its ForceSource (packed per particle as the
+  // loop starts) without evaluating pairs once (DU, DA).
+  static constexpr bool with_sources = !symmetric && !inactive_shares && requires { typename S::ForceSource; };
 
   // The caller has refitted the tree with the partner states and chosen the neighbour source
   // for margin 1.
@@ -76,6 +79,7 @@ class ForceLoop {
     } else if constexpr (inactive_shares) {
       pairs = run_gather_in_blocks(parts, search, stepper, params);
     } else {
+      if constexpr (with_sources) fill_sources(parts, search);
 #pragma omp parallel reduction(+ : pairs)
       {
         std::vector<LeafHit> hits;
@@ -84,7 +88,8 @@ class ForceLoop {
           const TreeNode& node =
               search.walk_leaf(nodes[leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
           for (auto i = node.begin; i < node.end; ++i)
-            if (stepper.is_active(parts[i])) pairs += force_particle(parts, search, params, i, hits, nullptr);
+            if (stepper.is_active(parts[i]))
+              pairs += force_particle(parts, search, params, i, hits, nullptr, force_sources_.data());
         }
       }
     }
@@ -93,14 +98,35 @@ class ForceLoop {
   }
 
  private:
+  // The sources of every particle a force partner can be: those of the leaves drifted this step.
+  void fill_sources(const std::vector<Part>& parts, const Search& search) {
+    force_sources_.resize(parts.size());
+    if (search.all_current()) {
+      const auto n = static_cast<std::int64_t>(parts.size());
+#pragma omp parallel for schedule(static)
+      for (std::int64_t j = 0; j < n; ++j) force_sources_[j] = S::force_source(parts[j]);
+      return;
+    }
+    const auto& leaves = search.current_leaves();
+    const auto& nodes = search.tree().nodes();
+    const auto n = static_cast<std::int64_t>(leaves.size());
+#pragma omp parallel for schedule(static) if (n > 256)
+    for (std::int64_t k = 0; k < n; ++k)
+      for (auto j = nodes[leaves[k]].begin; j < nodes[leaves[k]].end; ++j)
+        force_sources_[j] = S::force_source(parts[j]);
+  }
+
   // The partners go through a ForcePairBatch (hydro/force_pair_batch.hpp): their kernel geometry
   // (square root, 1/r, both kernel evaluations) in one vectorised loop per chunk, then the
   // scheme's pair force one partner at a time, in tree-walk order as before (the same sums).
   // 1/h_j is the partner state's (1.0 / h_j at the refit before this loop: the same bits).
-  // share_for(j): where the pair leaves an inactive partner j its share (InactiveShare schemes).
+  // sources: the partners' ForceSource (with_sources). share_for(j): where the pair leaves an
+  // inactive partner j its share (InactiveShare schemes).
   template <class ShareFor>
   static std::uint64_t force_particle(std::vector<Part>& parts, const Search& search, const typename S::Params& params,
-                                      std::uint32_t i, const std::vector<LeafHit>& hits, ShareFor share_for) {
+                                      std::uint32_t i, const std::vector<LeafHit>& hits, ShareFor share_for,
+                                      const ForceSourceOf<S>* sources) {
+    (void)sources;  // read with_sources only
     Part& pi = parts[i];
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
@@ -112,6 +138,8 @@ class ForceLoop {
         const std::uint32_t j = batch.j[k];
         if constexpr (inactive_shares)
           S::force_pair(pi, parts[j], batch.pair(k), params, share_for(j));
+        else if constexpr (with_sources)
+          S::force_pair(pi, sources[j], batch.pair(k), params);
         else
           S::force_pair(pi, parts[j], batch.pair(k), params);
       }
@@ -169,7 +197,8 @@ class ForceLoop {
           const TreeNode& node =
               search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
           for (auto i = node.begin; i < node.end; ++i)
-            if (stepper.is_active(parts[i])) pairs += force_particle(parts, search, params, i, hits, share_for);
+            if (stepper.is_active(parts[i]))
+              pairs += force_particle(parts, search, params, i, hits, share_for, nullptr);
         }
         reach[b] = {lowest, highest};
       }
@@ -258,7 +287,7 @@ class ForceLoop {
     return pairs;
   }
 
-  std::vector<ForceSourceOf<S>> force_sources_;  // per particle: filled as the symmetric loop starts
+  std::vector<ForceSourceOf<S>> force_sources_;  // per particle: filled as the loop starts (with_sources, symmetric)
   typename SharesOf<S>::type shares_;            // per work block, the shares its pairs left for partners
   std::vector<std::int32_t> share_leaves_;       // the active leaves and tree the shares' pages
   std::uint64_t share_builds_ = 0;               // were touched for
