@@ -266,11 +266,13 @@ std::vector<BadInput> catalogue() {
        "outside the open box", Names::Ic},
       // Files that crash Debian's libhdf5 1.10.8 itself (found by fuzz_ic_bytes): the IC is read in
       // a child process (io/child_read.hpp), whose death is reported as bad input. The release
-      // build reads four of them to an ordinary error (HDF5 overruns a buffer silently); the
+      // build reads five of them to an ordinary error (HDF5 overruns a buffer silently); the
       // sanitized build (abort_on_error=1) sees the overrun and the child aborts (signal 6).
       {"IcCrashesLibhdf5NullMemcpy", "", "", copy_ic("libhdf5_crashes/null_memcpy_in_H5F__accum_read.hdf5"),
        "the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
       {"IcCrashesLibhdf5NullMemcpyContiguousRead", "", "", copy_ic("libhdf5_crashes/null_memcpy_in_H5VM_memcpyvv.hdf5"),
+       "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
+      {"IcCrashesLibhdf5StackSmash", "", "", copy_ic("libhdf5_crashes/stack_smash_in_H5T__bit_get_d.hdf5"),
        "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
       {"IcCrashesLibhdf5StrdupOverflow", "", "", copy_ic("corpus/fuzz_ic_bytes/libhdf5_strdup_overflow.hdf5"),
        "/Header|the HDF5 library failed reading this file (corrupt structure; signal ", Names::Ic},
