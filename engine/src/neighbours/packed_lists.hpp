@@ -26,6 +26,22 @@ class PackedList {
  public:
   static constexpr std::uint8_t two_bytes = 0x80, absolute = 0xC0;  // the first byte's tags
   static std::uint32_t unzigzag(std::uint32_t z) { return (z >> 1) ^ (0U - (z & 1U)); }
+  // The entry at b, from the one before it (value); moves b past it. Inlined into both readers,
+  // so decode_into keeps b and value in registers.
+  [[gnu::always_inline]] static inline void decode_entry(const std::uint8_t*& b, std::uint32_t& value) {
+    const std::uint8_t first = b[0];
+    if (first < two_bytes) [[likely]] {
+      value += unzigzag(first);
+      b += 1;
+    } else if (first < absolute) {
+      value += unzigzag(static_cast<std::uint32_t>(first & 0x3FU) << 8 | b[1]);
+      b += 2;
+    } else {
+      value = static_cast<std::uint32_t>(b[1]) | static_cast<std::uint32_t>(b[2]) << 8 |
+              static_cast<std::uint32_t>(b[3]) << 16 | static_cast<std::uint32_t>(b[4]) << 24;
+      b += 5;
+    }
+  }
 
   class iterator {
    public:
@@ -52,21 +68,7 @@ class PackedList {
     bool operator==(const iterator& o) const { return left_ == o.left_; }
 
    private:
-    // The entry at b_, from the one before it (value_); moves b_ past it.
-    void decode() {
-      const std::uint8_t first = b_[0];
-      if (first < two_bytes) {
-        value_ += unzigzag(first);
-        b_ += 1;
-      } else if (first < absolute) {
-        value_ += unzigzag(static_cast<std::uint32_t>(first & 0x3FU) << 8 | b_[1]);
-        b_ += 2;
-      } else {
-        value_ = static_cast<std::uint32_t>(b_[1]) | static_cast<std::uint32_t>(b_[2]) << 8 |
-                 static_cast<std::uint32_t>(b_[3]) << 16 | static_cast<std::uint32_t>(b_[4]) << 24;
-        b_ += 5;
-      }
-    }
+    void decode() { decode_entry(b_, value_); }
     const std::uint8_t* b_ = nullptr;
     std::uint32_t value_ = 0, left_ = 0;
   };
@@ -78,18 +80,7 @@ class PackedList {
     const std::uint8_t* b = bytes_;
     std::uint32_t value = i_;
     for (std::uint32_t k = 0; k < count_; ++k) {
-      const std::uint8_t first = b[0];
-      if (first < two_bytes) [[likely]] {
-        value += unzigzag(first);
-        b += 1;
-      } else if (first < absolute) {
-        value += unzigzag(static_cast<std::uint32_t>(first & 0x3FU) << 8 | b[1]);
-        b += 2;
-      } else {
-        value = static_cast<std::uint32_t>(b[1]) | static_cast<std::uint32_t>(b[2]) << 8 |
-                static_cast<std::uint32_t>(b[3]) << 16 | static_cast<std::uint32_t>(b[4]) << 24;
-        b += 5;
-      }
+      decode_entry(b, value);
       out[k] = value;
     }
   }

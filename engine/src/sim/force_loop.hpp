@@ -171,6 +171,22 @@ class ForceLoop {
     return blocks;
   }
 
+  // Every active particle of block b's active leaves (the same fixed share of them at any thread
+  // count, so that the blocks' shares sum in one order), after its leaf's symmetric walk into hits.
+  template <class Fn>
+  void for_block_particles(std::size_t b, std::size_t blocks, std::vector<Part>& parts, const Search& search,
+                           const Stepper<S, K>& stepper, std::vector<LeafHit>& hits, Fn&& fn) {
+    const auto& active_leaves = stepper.active_leaves();
+    const auto& nodes = search.tree().nodes();
+    const std::size_t leaves = active_leaves.size();
+    for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
+      const TreeNode& node =
+          search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
+      for (auto i = node.begin; i < node.end; ++i)
+        if (stepper.is_active(parts[i])) fn(i);
+    }
+  }
+
   // The gather loop of an InactiveShare scheme: fixed blocks of active leaves, each leaving the
   // inactive partners' shares in its own array; then every particle in a block's reach takes that
   // block's share, in block order (S::receive_inactive resets what it takes).
@@ -178,9 +194,6 @@ class ForceLoop {
                                      const typename S::Params& params) {
     const std::size_t blocks = prepare_shares(parts.size(), search, stepper);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
-    const auto& active_leaves = stepper.active_leaves();
-    const auto& nodes = search.tree().nodes();
-    const std::size_t leaves = active_leaves.size();
     std::uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
     {
@@ -193,13 +206,9 @@ class ForceLoop {
           if (!stepper.is_active(parts[j])) lowest = std::min(lowest, j), highest = std::max(highest, j);
           return shares[j];
         };
-        for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
-          const TreeNode& node =
-              search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
-          for (auto i = node.begin; i < node.end; ++i)
-            if (stepper.is_active(parts[i]))
-              pairs += force_particle(parts, search, params, i, hits, share_for, nullptr);
-        }
+        for_block_particles(b, blocks, parts, search, stepper, hits, [&](std::uint32_t i) {
+          pairs += force_particle(parts, search, params, i, hits, share_for, nullptr);
+        });
         reach[b] = {lowest, highest};
       }
       // (implicit barrier: every share is written)
@@ -233,13 +242,9 @@ class ForceLoop {
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t b = 0; b < blocks; ++b) {
         std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
-        for (std::size_t l = b * leaves / blocks; l < (b + 1) * leaves / blocks; ++l) {
-          const TreeNode& node =
-              search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
-          for (auto i = node.begin; i < node.end; ++i)
-            if (stepper.is_active(parts[i]))
-              pairs += symmetric_particle(parts, search, stepper.now(), params, i, hits, shares_[b], lowest, highest);
-        }
+        for_block_particles(b, blocks, parts, search, stepper, hits, [&](std::uint32_t i) {
+          pairs += symmetric_particle(parts, search, stepper.now(), params, i, hits, shares_[b], lowest, highest);
+        });
         reach[b] = {lowest, highest};
       }
       // (implicit barrier: every share is written)
