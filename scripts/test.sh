@@ -6,8 +6,9 @@
 #           build-sanitize/ (the unit tests and a short run of every scheme; the physics suites
 #           have run in Release; see engine/CMakeLists.txt), then the readers' libFuzzer targets
 #           for 60 s each, side by side (scripts/fuzz.sh, clang-14, build-fuzz/);
-#   python: the Python suites (ics, analysis, pipelines: real Snakemake studies and a real SLURM
-#           cluster, waiting on processes most of the time) and pyflakes over the packages.
+#   python: the Python suites in two pytest sessions side by side, pipelines (real Snakemake
+#           studies and a real SLURM cluster, started at once and run beside that session's other
+#           tests: pipelines/tests/background.py) and ics + analysis; then pyflakes over the packages.
 # Any failure or sanitizer/fuzzer finding fails the script, after every step has run. Each step
 # prints its wall and CPU time; its output is in build/test-logs/<step>.log, and a failed step's
 # end is printed at the end. ARENA_SKIP_SANITIZE=1 and ARENA_SKIP_FUZZ=1 skip those steps.
@@ -57,8 +58,11 @@ engine_lane() {
   fi
 }
 python_lane() {
-  step pytest /usr/bin/python3 -m pytest -q -p no:cacheprovider ics/tests analysis/tests pipelines/tests
+  step pytest-pipelines /usr/bin/python3 -m pytest -q -p no:cacheprovider pipelines/tests &
+  local pipelines=$!
+  step pytest-ics-analysis /usr/bin/python3 -m pytest -q -p no:cacheprovider ics/tests analysis/tests
   step pyflakes /usr/bin/python3 -m pyflakes ics analysis pipelines toolbox bench
+  wait $pipelines
 }
 engine_lane &
 engine=$!

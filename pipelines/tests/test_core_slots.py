@@ -17,11 +17,16 @@ ROOT = Path(__file__).resolve().parents[2]
 
 CPUS = sorted(os.sched_getaffinity(0))
 
-# Stands in for build/bin/arena: records the CPUs it may run on, then holds them for a while.
+# Stands in for build/bin/arena: records the CPUs it may run on, then holds them until the other
+# run has started too (at most 20 s: on a loaded machine the two runners may start seconds apart)
+# and a second more.
 FAKE_ARENA = """#!/usr/bin/python3
-import json, os, sys, time
+import glob, json, os, sys, time
 out = next(a.split("=", 1)[1] for a in sys.argv if a.startswith("Snapshots.output_dir="))
 start = time.time()
+open(os.path.join(out, "started"), "w").close()
+while len(glob.glob(os.path.join(os.path.dirname(out), "run*", "started"))) < 2 and time.time() < start + 20:
+    time.sleep(0.05)
 time.sleep(1.0)
 with open(os.path.join(out, "affinity.json"), "w") as f:
     json.dump({"cpus": sorted(os.sched_getaffinity(0)), "start": start, "end": time.time()}, f)
@@ -96,7 +101,7 @@ def test_two_concurrent_runs_get_disjoint_cpus(tmp_path):
                                "--out-dir", str(tmp_path / f"run{k}")], stdout=subprocess.PIPE, text=True,
                               cwd=ROOT)
              for k in range(2)]
-    logs = [p.communicate(timeout=30)[0] for p in procs]
+    logs = [p.communicate(timeout=120)[0] for p in procs]
     assert [p.returncode for p in procs] == [0, 0]
     seen = [json.loads((tmp_path / f"run{k}" / "affinity.json").read_text()) for k in range(2)]
     assert all(len(s["cpus"]) == 1 for s in seen)

@@ -2,7 +2,9 @@
 
 The module starts its own cluster from Debian's slurm-wlm and munge (scripts/slurm/local_cluster.sh:
 its own slurm.conf, munge key, munged, slurmctld and slurmd in a temporary directory) and stops the
-three daemons by their PIDs at the end. Skipped only when those binaries are absent.
+three daemons by their PIDs at the end of the session. Skipped only when those binaries are absent.
+The cluster, the SLURM study and the time-limit run start as soon as the tests are collected and run
+beside the other tests (background.py); these tests run last and check what they did.
 
 - du's half of the tiny study (configs/tiny.yaml: every test, glass, scan run and the failing run
   of du) runs through `--profile profiles/slurm`, every job (each engine run included) its own
@@ -13,8 +15,9 @@ three daemons by their PIDs at the end. Skipped only when those binaries are abs
   the time-limit warning of --signal=B:TERM@...): it writes a restart file, exits 3, the job requeues
   itself and the engine continues with --restart. Its glass, final snapshot and statistics.txt are
   bit-identical to the local run's.
-- A job longer than the partition's time limit (MaxTime = 1 minute) is signalled by SLURM, continues
-  in the next allocation of the same job, and ends bit-identical to an uninterrupted run.
+- A job longer than its partition's time limit (a second partition, MaxTime = 1 minute) is signalled
+  by SLURM, continues in the next allocation of the same job, and ends bit-identical to an
+  uninterrupted run.
 - A glass relaxation that fails numerically (exit 2) fails its SLURM job, is reported failed by
   Snakemake and is neither requeued nor resubmitted; the deliberately failing run of tiny.yaml
   (exit 2, a result) ran once and is scored "failed" as in the local run.
@@ -31,10 +34,12 @@ import re
 import shutil
 import statistics
 import subprocess
+import threading
 import time
 from datetime import datetime, timezone
 from pathlib import Path
 
+import background
 import pytest
 import yaml
 from study_config import ARENA, ROOT, private_config as _private_config, snakemake_cmd as _snakemake_cmd
@@ -46,6 +51,7 @@ NEEDED = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scontrol", "scan
 MISSING = [b for b in NEEDED if shutil.which(b, path=SBIN) is None]
 STUDY_TIMEOUT = 2400  # seconds, the tiny study through the scheduler
 SLURM_SCHEME = "du"  # the part of the tiny study that goes through the scheduler
+STATUS_CHECKS = ("--max-status-checks-per-second", "2")  # with CI=true (_start_cluster)
 
 pytestmark = [
     pytest.mark.skipif(not ARENA.exists(), reason="engine binary not built (build/bin/arena)"),
@@ -63,10 +69,10 @@ def _scontrol_job(env: dict, jobid: str) -> dict[str, str]:
     return dict(re.findall(r"(\w+)=(\S*)", out))
 
 
-def _slurm_jobs(workdir: Path, rule: str) -> dict[str, str]:
+def _slurm_jobs(workdir: Path, rule: str, log_dir: str = "logs/slurm") -> dict[str, str]:
     """{wildcard label: SLURM job id} of the jobs of one rule, from their log names."""
     jobs = {}
-    for log in (workdir / "logs" / "slurm" / rule).glob("*.log"):
+    for log in (workdir / log_dir / rule).glob("*.log"):
         label, jobid = log.name[:-len(".log")].rsplit(".", 1)
         jobs[label] = jobid
     return jobs
@@ -128,42 +134,64 @@ def _master_timeline(log_text: str) -> dict[int, dict]:
 
 
 # --------------------------------------------------------------------------- fixtures
-@pytest.fixture(scope="module")
-def cluster(tmp_path_factory):
-    """A single-node SLURM cluster on localhost for this module."""
+# The cluster, the SLURM study and the time-limit run are early work (background.py): they start
+# when the session's tests are collected and run beside the other tests; the fixtures wait for them.
+_SLURM_DIR: dict[str, Path] = {}  # the SLURM study's working directory, once the study has one
+_SLURM_DIR_SET = threading.Event()
+
+
+@background.early("cluster", rank=0)
+def _start_cluster(tmp_path_factory) -> dict:
+    """A single-node SLURM cluster on localhost, stopped at the end of the session."""
     folder = tmp_path_factory.mktemp("slurm")
-    env = dict(os.environ, PATH=SBIN)
+    # Snakemake 7 waits 10 s between two rounds of job status checks, 1 s when CI=true
+    # (snakemake/executors/__init__.py, sleep()): here, where a job takes a few seconds, the 10-s
+    # rounds were most of the SLURM study's wall time. STATUS_CHECKS keeps the checks' cost (a
+    # status.py process each) at about two per second.
+    env = dict(background.ENV, PATH=SBIN, CI="true")
     start = time.time()
-    proc = subprocess.run(["bash", str(CLUSTER_SCRIPT), "start", str(folder)], capture_output=True,
-                          text=True, env=env, timeout=120)
+    background.at_session_end(lambda: subprocess.run(["bash", str(CLUSTER_SCRIPT), "stop", str(folder)], env=env,
+                                                     timeout=120))
+    proc = background.run(["bash", str(CLUSTER_SCRIPT), "start", str(folder)], timeout=120, env=env)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     env["SLURM_CONF"] = str(folder / "slurm.conf")
-    print(f"local SLURM cluster up in {time.time() - start:.1f} s")
+    return {"dir": folder, "env": env, "up_seconds": time.time() - start}
+
+
+@pytest.fixture(scope="session")
+def cluster(tmp_path_factory):
+    """The cluster for this module's tests; its three daemons are gone after it."""
+    cluster = background.result("cluster", tmp_path_factory)
+    print(f"local SLURM cluster up in {cluster['up_seconds']:.1f} s")
+    yield cluster
+    subprocess.run(["bash", str(CLUSTER_SCRIPT), "stop", str(cluster["dir"])], env=cluster["env"], timeout=120)
+    for daemon in ("munged", "slurmctld", "slurmd"):
+        assert not (cluster["dir"] / "run" / f"{daemon}.pid").exists(), daemon
+
+
+def _tiny_cfg() -> dict:
+    return yaml.safe_load((ROOT / "configs" / "tiny.yaml").read_text())
+
+
+@background.early("slurm_study", rank=3)
+def _slurm_study(tmp_path_factory) -> dict:
+    """du's half of the tiny study through the SLURM profile. While it runs, the du 16^3 glass job
+    gets SIGTERM once its engine is stepping."""
     try:
-        yield {"dir": folder, "env": env}
+        cluster = background.result("cluster", tmp_path_factory)
+        slurm_dir = tmp_path_factory.mktemp("tiny_slurm")
+        _SLURM_DIR["dir"] = slurm_dir
     finally:
-        subprocess.run(["bash", str(CLUSTER_SCRIPT), "stop", str(folder)], env=env, timeout=120)
-        for daemon in ("munged", "slurmctld", "slurmd"):
-            assert not (folder / "run" / f"{daemon}.pid").exists(), daemon
-
-
-@pytest.fixture(scope="module")
-def studies(cluster, tiny_study, tmp_path_factory):
-    """The tiny study through the SLURM profile, and its local run (--cores 2; conftest.py's, run
-    once per session and shared with test_pipeline.py).
-
-    While the SLURM study runs, the du 16^3 glass job gets SIGTERM once its engine is stepping."""
-    local_dir = tiny_study["dir"]
-    slurm_dir = tmp_path_factory.mktemp("tiny_slurm")
-    cfg = tiny_study["cfg"]
+        _SLURM_DIR_SET.set()
     # du's half of the study (every test, its glasses, its scan runs, the failing run): every
     # kind of job the profile submits, in half the jobs (each costs a Snakemake start in the job).
-    scan = [dict(entry, schemes=[s for s in entry["schemes"] if s == SLURM_SCHEME]) for entry in cfg["scan"]]
+    scan = [dict(entry, schemes=[s for s in entry["schemes"] if s == SLURM_SCHEME]) for entry in _tiny_cfg()["scan"]]
     slurm_cfg = _private_config(slurm_dir, "tiny", schemes=[SLURM_SCHEME],
                                 scan=[entry for entry in scan if entry["schemes"]])
     env = cluster["env"]
     start = time.time()
-    slurm = subprocess.Popen(_snakemake_cmd(slurm_dir, slurm_cfg, "--profile", str(PROFILE)), cwd=slurm_dir,
+    slurm = background.popen(_snakemake_cmd(slurm_dir, slurm_cfg, "--profile", str(PROFILE), *STATUS_CHECKS),
+                             cwd=slurm_dir,
                              env=env, stdout=open(slurm_dir / "snakemake.out", "w"), stderr=subprocess.STDOUT)
     signalled, engine_seen = None, None
     try:
@@ -186,8 +214,15 @@ def studies(cluster, tiny_study, tmp_path_factory):
             slurm.terminate()
     slurm_out = (slurm_dir / "snakemake.out").read_text()
     assert slurm.returncode == 0, slurm_out[-5000:]
-    return {"cfg": cfg, "local": local_dir, "slurm": slurm_dir, "signalled": signalled,
-            "slurm_out": slurm_out, "elapsed": slurm_elapsed, "env": env}
+    return {"slurm": slurm_dir, "signalled": signalled, "slurm_out": slurm_out, "elapsed": slurm_elapsed}
+
+
+@pytest.fixture(scope="session")
+def studies(cluster, tiny_study, tmp_path_factory):
+    """The tiny study's du half through the SLURM profile, and the local tiny study (--cores 2;
+    conftest.py's, run once per session and shared with test_pipeline.py)."""
+    slurm = background.result("slurm_study", tmp_path_factory)
+    return dict(slurm, cfg=tiny_study["cfg"], local=tiny_study["dir"], env=cluster["env"])
 
 
 # --------------------------------------------------------------------------- tests
@@ -289,7 +324,8 @@ def test_numerical_failure_fails_the_job_without_resubmission(cluster, tmp_path)
     params["SPH"]["h_max"] = 0.01  # far below the N = 8 glass's h: the health check fails at once
     du.write_text(yaml.safe_dump(params))
     target = "results/tiny_fail/glass/du/wendland-c2/glass_8.hdf5"
-    proc = subprocess.run(_snakemake_cmd(tmp_path, config, "--profile", str(PROFILE), target), cwd=tmp_path,
+    proc = subprocess.run(_snakemake_cmd(tmp_path, config, "--profile", str(PROFILE), *STATUS_CHECKS, target),
+                          cwd=tmp_path,
                           env=cluster["env"], capture_output=True, text=True, timeout=900)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0, out[-3000:]
@@ -305,55 +341,99 @@ def test_numerical_failure_fails_the_job_without_resubmission(cluster, tmp_path)
     assert "engine exit 2" in slurm_log and "requeue" not in slurm_log, slurm_log[-2000:]
 
 
-def test_run_longer_than_the_time_limit_continues_bit_identical(studies, cluster, tmp_path):
-    """MaxTime = 1 minute; one engine run of about 100 s (sized from this machine's measured speed).
+LIMIT_PARTITION = "limit"  # MaxTime = 1 minute, created beside the study's partition for the next test
+LIMIT_LOGS = "logs/slurm-limit"  # its jobs' logs: the study's log directory lists the study's jobs only
 
-    SLURM signals the job (--signal=B:TERM@1: between 29 and 59 s into each allocation, its
-    periodic check being 30 s), the engine stops with a restart file, the job requeues itself and
-    continues; the run ends bit-identical to the same run done locally without interruption."""
-    env, cfg = cluster["env"], studies["cfg"]
-    study = cfg["study"]
+
+def _wait_for_outputs(paths: list[Path], work: str) -> None:
+    while not all(p.exists() for p in paths):
+        assert background.running(work), f"{work} ended before it wrote {[str(p) for p in paths]}"
+        time.sleep(1)
+
+
+@background.early("time_limit_run", rank=4)
+def _time_limit_run(tmp_path_factory) -> dict:
+    """One engine run of about 100 s (sized from this machine's speed, measured by the SLURM
+    study's 16^3 glass run) through a partition whose MaxTime is 1 minute, and the same run locally
+    without interruption. It starts as soon as the SLURM study has run that run's IC (Sedov du N = 8)
+    and that glass, and runs beside the rest of the study (Snakemake --nolock, a target of its own):
+    in a partition of its own, with its own job logs, so the study's jobs and logs are left alone.
+    The local run is done in a copy of the local tiny study, whose directory test_pipeline.py checks."""
+    cluster = background.result("cluster", tmp_path_factory)
+    env = cluster["env"]
+    background.start({"slurm_study"}, tmp_path_factory)  # if only this test was selected
+    _SLURM_DIR_SET.wait()
+    assert "dir" in _SLURM_DIR, "the SLURM study did not start"
+    slurm_dir = _SLURM_DIR["dir"]
+    study = _tiny_cfg()["study"]
+    du = slurm_dir / "results" / study / "glass" / "du" / "wendland-c2"
+    base_run = slurm_dir / "results" / study / "runs" / "sedov" / "du" / "wendland-c2" / "n8" / "base"
+    _wait_for_outputs([du / "n16" / "run_summary.json", base_run / "run_summary.json"], "slurm_study")
     # Particle updates per second of this machine now, from the tiny study's 16^3 glass run.
-    glass = json.loads((studies["slurm"] / "results" / study / "glass" / "du" / "wendland-c2" / "n16"
-                        / "run_summary.json").read_text())
+    glass = json.loads((du / "n16" / "run_summary.json").read_text())
     rate = glass["particle_updates"] / glass["wall_seconds"]
     steps = max(2000, int(100 * rate / 8 ** 3))
     dt_max = float(f"{0.05 / steps:.3g}")  # Sedov N = 8 to t = 0.05, every particle active every step
     scan = {"parameter": "TimeIntegration.dt_max", "values": [dt_max], "tests": ["sedov"],
             "schemes": ["du"], "n": [8]}
     target = f"results/{study}/runs/sedov/du/wendland-c2/n8/TimeIntegration.dt_max={dt_max}/run_summary.json"
-    configs = {}
-    for name in ("local", "slurm"):
-        config = yaml.safe_load((studies[name] / "tiny.yaml").read_text())
-        config["scan"] = list(config.get("scan") or []) + [scan]
-        configs[name] = studies[name] / "tiny_limit.yaml"
-        configs[name].write_text(yaml.safe_dump(config, sort_keys=False))
-    profile = tmp_path / "profile"
+    profile = tmp_path_factory.mktemp("limit_profile") / "profile"
     shutil.copytree(PROFILE, profile)
     settings = yaml.safe_load((profile / "settings.yaml").read_text())
-    settings.update(signal_seconds=1)
+    settings.update(signal_seconds=1, partition=LIMIT_PARTITION, log_dir=LIMIT_LOGS)
     (profile / "settings.yaml").write_text(yaml.safe_dump(settings))
-    subprocess.run(["scontrol", "update", "PartitionName=debug", "MaxTime=1"], env=env, check=True)
-    try:
-        local = subprocess.Popen(_snakemake_cmd(studies["local"], configs["local"], "--cores", "1", target),
-                                 cwd=studies["local"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        proc = subprocess.run(_snakemake_cmd(studies["slurm"], configs["slurm"], "--profile", str(profile), target),
-                              cwd=studies["slurm"], env=env, capture_output=True, text=True, timeout=1800)
-        local_out = local.communicate(timeout=1800)[0]
-    finally:
-        subprocess.run(["scontrol", "update", "PartitionName=debug", "MaxTime=UNLIMITED"], env=env)
+    subprocess.run(["scontrol", "create", f"PartitionName={LIMIT_PARTITION}", "Nodes=ALL", "MaxTime=1", "State=UP"],
+                   env=env, check=True)
+
+    def limit_config(work: Path) -> Path:
+        config = yaml.safe_load((work / "tiny.yaml").read_text())
+        config["scan"] = list(config.get("scan") or []) + [scan]
+        path = work / "tiny_limit.yaml"
+        path.write_text(yaml.safe_dump(config, sort_keys=False))
+        return path
+
+    slurm_log = slurm_dir / "snakemake_limit.out"
+    slurm = background.popen(_snakemake_cmd(slurm_dir, limit_config(slurm_dir), "--profile", str(profile), "--nolock",
+                                            *STATUS_CHECKS, target), cwd=slurm_dir, env=env, stdout=open(slurm_log, "w"),
+                             stderr=subprocess.STDOUT)
+    # The uninterrupted twin, in a copy of the local tiny study once that is done.
+    local_dir = tmp_path_factory.mktemp("tiny_limit_local")
+    shutil.copytree(background.result("tiny_study", tmp_path_factory)["dir"], local_dir, symlinks=True,
+                    dirs_exist_ok=True)
+    local = background.run(_snakemake_cmd(local_dir, limit_config(local_dir), "--cores", "1", target), timeout=1800,
+                           cwd=local_dir)
+    slurm.wait(timeout=1800)
+    proc = subprocess.CompletedProcess(slurm.args, slurm.returncode, slurm_log.read_text(), "")
+    return {"proc": proc, "local": local, "dirs": {"local": local_dir, "slurm": slurm_dir}, "target": target,
+            "dt_max": dt_max, "steps": steps}
+
+
+@pytest.fixture(scope="session")
+def time_limit_run(tmp_path_factory) -> dict:
+    return background.result("time_limit_run", tmp_path_factory)
+
+
+def test_run_longer_than_the_time_limit_continues_bit_identical(cluster, time_limit_run):
+    """MaxTime = 1 minute; one engine run of about 100 s (sized from this machine's measured speed).
+
+    SLURM signals the job (--signal=B:TERM@1: between 29 and 59 s into each allocation, its
+    periodic check being 30 s), the engine stops with a restart file, the job requeues itself and
+    continues; the run ends bit-identical to the same run done locally without interruption."""
+    limit = time_limit_run
+    env, proc, local, dirs, target = cluster["env"], limit["proc"], limit["local"], limit["dirs"], limit["target"]
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-5000:]
-    assert local.returncode == 0, local_out[-3000:]
-    label = f"sedov.du.wendland-c2.8.TimeIntegration.dt_max_{dt_max}"
-    jobid = _slurm_jobs(studies["slurm"], "run")[label]
+    assert local.returncode == 0, (local.stdout + local.stderr)[-3000:]
+    label = f"sedov.du.wendland-c2.8.TimeIntegration.dt_max_{limit['dt_max']}"
+    jobid = _slurm_jobs(dirs["slurm"], "run", LIMIT_LOGS)[label]
     info = _scontrol_job(env, jobid)
     assert info["JobState"] == "COMPLETED" and info["TimeLimit"] == "00:01:00", info
-    assert int(info["Restarts"]) >= 1, f"the run ended within one allocation ({steps} steps): {info}"
+    assert info["Partition"] == LIMIT_PARTITION, info
+    assert int(info["Restarts"]) >= 1, f"the run ended within one allocation ({limit['steps']} steps): {info}"
     run = Path(target).parent
-    a = json.loads((studies["local"] / target).read_text())
-    b = json.loads((studies["slurm"] / target).read_text())
+    a = json.loads((dirs["local"] / target).read_text())
+    b = json.loads((dirs["slurm"] / target).read_text())
     assert a["status"] == b["status"] == "ok" and a["steps"] == b["steps"] and a["snapshots"] == b["snapshots"]
     for snap in a["snapshots"]:
-        _same_hdf5(studies["local"] / run / snap, studies["slurm"] / run / snap)
-    assert (studies["local"] / run / "statistics.txt").read_bytes() == (studies["slurm"] / run / "statistics.txt").read_bytes()
+        _same_hdf5(dirs["local"] / run / snap, dirs["slurm"] / run / snap)
+    assert (dirs["local"] / run / "statistics.txt").read_bytes() == (dirs["slurm"] / run / "statistics.txt").read_bytes()
     print(f"time-limit run: {a['steps']} steps, {int(info['Restarts']) + 1} allocations of at most 1 minute")

@@ -14,18 +14,21 @@ import re
 import subprocess
 from pathlib import Path
 
+import background
 import pytest
-from study_config import ARENA, ROOT, private_config, snakemake as _snakemake
+from study_config import ARENA, ROOT, private_config, snakemake as _snakemake, snakemake_cmd
 
 
 def _config(tmp: Path, name: str) -> Path:
     return private_config(tmp, name, engine={"build": False, "binary": str(ARENA), "stamp": "version"})
 
 
-@pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
+@background.early("stress_tiny", rank=1)
+def _stress_tiny(tmp_path_factory):
+    """The tiny stress study, started beside the other tests (background.py)."""
     work = tmp_path_factory.mktemp("stress_tiny")
-    proc = _snakemake(work, _config(work, "stress_tiny"), "--cores", "1")
+    config = _config(work, "stress_tiny")
+    proc = background.run(snakemake_cmd(work, config, "--cores", "1"), timeout=900, cwd=work)
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = work / "results" / "stress_tiny"
     records = {}
@@ -35,8 +38,13 @@ def tiny(tmp_path_factory):
     return out, records
 
 
-def test_records_classify_each_run(tiny):
-    _, records = tiny
+@pytest.fixture(scope="session")
+def stress_tiny(tmp_path_factory):
+    return background.result("stress_tiny", tmp_path_factory)
+
+
+def test_records_classify_each_run(stress_tiny):
+    _, records = stress_tiny
     assert set(records) == {(s, sc, "wendland-c2") for s in ("noh-small", "sod-hard-small", "sedov-fail")
                             for sc in ("du", "pu")}
     for scheme in ("du", "pu"):
@@ -53,8 +61,8 @@ def test_records_classify_each_run(tiny):
         assert noh["figures"]["energy_drift"] < 0.02
 
 
-def test_report_matrix_matches_records(tiny):
-    out, records = tiny
+def test_report_matrix_matches_records(stress_tiny):
+    out, records = stress_tiny
     page = (out / "report" / "index.html").read_text()
     assert '<h2 id="stress">' in page and (out / "report" / "img" / "stress_matrix.png").stat().st_size > 1000
     cells = re.findall(r'data-scheme="([^"]+)" data-kernel="([^"]+)" data-scene="([^"]+)" '
