@@ -28,7 +28,8 @@ def _stress_tiny(tmp_path_factory):
     """The tiny stress study, started beside the other tests (background.py)."""
     work = tmp_path_factory.mktemp("stress_tiny")
     config = _config(work, "stress_tiny")
-    proc = background.run(snakemake_cmd(work, config, "--cores", "1"), timeout=900, cwd=work)
+    # The timeout is a safety net: the studies run side by side and share the CPUs.
+    proc = background.run(snakemake_cmd(work, config, "--cores", "1"), timeout=1800, cwd=work)
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = work / "results" / "stress_tiny"
     records = {}
