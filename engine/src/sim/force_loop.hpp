@@ -12,6 +12,9 @@
 // conservative diffusion exchange) has its leaves cut into the same fixed blocks, each block
 // leaving those shares in its own array, which every inactive particle then takes in block order:
 // a sum in a fixed order, where adding into the partner directly would be in thread order.
+// A symmetric scheme may leave inactive partners a share in the same arrays (it declares
+// shares_to_inactive(params) and receive_inactive: GIZMO's conservative flux exchange), taken
+// by every inactive particle in block order in the same way.
 #include <omp.h>
 
 #include <algorithm>
@@ -55,6 +58,11 @@ class ForceLoop {
   using Search = NeighbourSearch<Part, K>;
   static constexpr bool symmetric = requires { typename S::PairShare; };
   static constexpr bool inactive_shares = requires { typename S::InactiveShare; };
+  static constexpr bool symmetric_inactive =
+      symmetric && requires(Part & p, typename S::PairShare& share, const typename S::Params& params) {
+    { S::shares_to_inactive(params) } -> std::convertible_to<bool>;
+    S::receive_inactive(p, share);
+  };
   // A scheme whose force_pair reads a partner through its ForceSource (packed per particle as the
   // loop starts) without evaluating pairs once (DU, DA).
   static constexpr bool with_sources = !symmetric && !inactive_shares && requires { typename S::ForceSource; };
@@ -227,8 +235,11 @@ class ForceLoop {
   std::uint64_t run_symmetric(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
                               const typename S::Params& params) {
     const std::size_t blocks = prepare_shares(parts.size(), search, stepper);
-    // The particle-index range each block's shares reach, so that a particle skips the others.
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
+    // The particle-index range each block's shares reach, so that a particle skips the others
+    // (idle_reach: the inactive partners' shares, when the scheme gives them one).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks), idle_reach(blocks);
+    bool to_inactive = false;
+    if constexpr (symmetric_inactive) to_inactive = S::shares_to_inactive(params);
     const auto& active_leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
     const std::size_t leaves = active_leaves.size();
@@ -242,12 +253,26 @@ class ForceLoop {
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t b = 0; b < blocks; ++b) {
         std::uint32_t lowest = std::numeric_limits<std::uint32_t>::max(), highest = 0;
+        std::pair<std::uint32_t, std::uint32_t> idle{lowest, 0};
         for_block_particles(b, blocks, parts, search, stepper, hits, [&](std::uint32_t i) {
-          pairs += symmetric_particle(parts, search, stepper.now(), params, i, hits, shares_[b], lowest, highest);
+          pairs += symmetric_particle(parts, search, stepper.now(), params, i, hits, shares_[b], lowest, highest,
+                                      to_inactive ? &idle : nullptr);
         });
-        reach[b] = {lowest, highest};
+        reach[b] = {lowest, highest}, idle_reach[b] = idle;
       }
       // (implicit barrier: every share is written)
+      if constexpr (symmetric_inactive) {
+        std::uint32_t first = std::numeric_limits<std::uint32_t>::max(), last = 0;
+        for (const auto& [lowest, highest] : idle_reach)
+          first = std::min(first, lowest), last = std::max(last, highest);
+        if (to_inactive && first <= last) {
+#pragma omp for schedule(static) nowait
+          for (std::size_t i = first; i <= last; ++i)
+            if (!stepper.is_active(parts[i]))
+              for (std::size_t b = 0; b < blocks; ++b)
+                if (i >= idle_reach[b].first && i <= idle_reach[b].second) S::receive_inactive(parts[i], shares_[b][i]);
+        }
+      }
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < leaves; ++l) {
         const TreeNode& node = nodes[active_leaves[l]];
@@ -266,7 +291,8 @@ class ForceLoop {
   template <class Share>
   std::uint64_t symmetric_particle(std::vector<Part>& parts, const Search& search, IntegerTime now,
                                    const typename S::Params& params, std::uint32_t i, const std::vector<LeafHit>& hits,
-                                   ZeroedArray<Share>& shares, std::uint32_t& lowest, std::uint32_t& highest) {
+                                   ZeroedArray<Share>& shares, std::uint32_t& lowest, std::uint32_t& highest,
+                                   std::pair<std::uint32_t, std::uint32_t>* idle) {
     Part& pi = parts[i];
     S::force_reset(pi);
     const double hi_inv = 1.0 / pi.h;
@@ -285,6 +311,7 @@ class ForceLoop {
           const auto& pj = search.partner(j);
           const bool j_active = pj.end == now;
           lowest = std::min(lowest, j_active ? j : lowest), highest = std::max(highest, j_active ? j : highest);
+          if (idle && !j_active) idle->first = std::min(idle->first, j), idle->second = std::max(idle->second, j);
           batch.add(j, j_active, dx, r2, pj.h_inv);
           if (batch.full()) flush();
         });

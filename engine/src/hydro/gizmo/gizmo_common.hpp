@@ -103,11 +103,12 @@ struct GizmoPart : PartCore {
   Vec3 mass_flux_dx;  // sum_j F_m,ij x_ij (MFV gravity work term)
   // HEAD conservative exchange: time-integrated fluxes, applied at kick2. flux_dt is the step
   // being closed (set in prepare_force) and -1 once kick2 has applied them ("inactive").
-  // Active particles write their own; an active neighbour adds into an inactive particle's
-  // sums atomically (the only write to a neighbour, and only in this mode).
-  mutable double exchange_m = 0;
-  mutable std::array<double, 3> exchange_p{};
-  mutable double exchange_E = 0;
+  // Active particles write their own; an inactive particle's part comes through the force loop's
+  // per-block shares, added in block order (sim/force_loop.hpp), so the sums do not depend on
+  // the thread count.
+  double exchange_m = 0;
+  std::array<double, 3> exchange_p{};
+  double exchange_E = 0;
   double flux_dt = -1;
   bool exchange_mode = false;  // Gizmo.conservative_flux_exchange, copied in prepare_force
   bool energy_floor = false;   // Gizmo.thermal_energy_floor, copied in prepare_force

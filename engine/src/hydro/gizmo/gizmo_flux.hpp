@@ -6,7 +6,6 @@
 // it for each active side).
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 
 #include "hydro/gizmo/gizmo_common.hpp"
@@ -68,8 +67,6 @@ inline double thermal_energy_flux(const Flux& F, const Vec3& u) {
   return F.energy - dot(u, F.momentum) + 0.5 * norm2(u) * F.mass;
 }
 
-inline void atomic_add(double& target, double value) { std::atomic_ref<double>(target).fetch_add(value); }
-
 // What active partners' evaluations left for a particle (the flux is antisymmetric: A_ji = -A_ij
 // swaps the Riemann states, so one solve serves both sides). Sums over pairs, added to the
 // particle's own rates by receive_flux.
@@ -87,10 +84,12 @@ struct FluxShare {
 
 // The flux pair for i and, when `share` is given (j active), j's part of it, added to `share`. Policy supplies
 // the Riemann flux, whether mass flows (MFV) and the velocity u of the energy conversion
-// (particle v for MFM, fluid w for MFV).
+// (particle v for MFM, fluid w for MFV). In the conservative exchange, `idle_share` (j inactive)
+// receives j's time-integrated part, which the force loop adds to j in block order
+// (receive_exchange); without it, an inactive j gets nothing (a one-sided evaluation).
 template <class Policy>
 void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const Params& params,
-               FluxShare* share = nullptr) {
+               FluxShare* share = nullptr, FluxShare* idle_share = nullptr) {
   // 1. Signal speed for the time step.
   const double c_sum = (pi.rho > 0 && pj.rho > 0) ? pi.c + pj.c : 0.0;
   const double w_dot_dx = dot(pi.w - pj.w, pair.dx);
@@ -156,10 +155,10 @@ void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const 
       share->exchange_p += F.momentum * dt;
       share->exchange_E += dE_j * dt;
     }
-    if (!j_active && dt != 0) {
-      if constexpr (Policy::mass_flux) atomic_add(pj.exchange_m, F.mass * dt);
-      for (int a = 0; a < 3; ++a) atomic_add(pj.exchange_p[a], F.momentum[a] * dt);
-      atomic_add(pj.exchange_E, thermal_energy_flux(F, u_j) * dt);
+    if (!j_active && dt != 0 && idle_share) {
+      if constexpr (Policy::mass_flux) idle_share->exchange_m += F.mass * dt;
+      idle_share->exchange_p += F.momentum * dt;
+      idle_share->exchange_E += thermal_energy_flux(F, u_j) * dt;
     }
   }
 }
@@ -178,6 +177,15 @@ void receive_flux(GizmoPart& p, FluxShare& share) {
     for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.exchange_p[a];
     p.exchange_E += share.exchange_E;
   }
+  share = {};
+}
+
+// An inactive particle's part of the conservative exchange (flux_pair's idle_share), added to the
+// sums its kick2 applies; the share is cleared for the next loop.
+inline void receive_exchange(GizmoPart& p, FluxShare& share) {
+  p.exchange_m += share.exchange_m;
+  for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.exchange_p[a];
+  p.exchange_E += share.exchange_E;
   share = {};
 }
 

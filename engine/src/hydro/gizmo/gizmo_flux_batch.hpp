@@ -8,7 +8,7 @@
 // pressure zero, or generated vacuum) or with two pressureless colliding states is flagged and
 // re-evaluated by the scalar flux_pair, which holds the exact solutions of those cases. The
 // results are summed into i and the partners' shares in partner order, as flux_pair does. The
-// conservative flux exchange (a HEAD option) writes to inactive neighbours and stays scalar.
+// conservative flux exchange (a HEAD option) also gives inactive neighbours a share and stays scalar.
 #include <cstdint>
 #include <type_traits>
 
@@ -48,8 +48,10 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
                 const Params& params, FluxShare* shares) {
   const int n = b.n;
   if (params.conservative_flux_exchange) {
-    for (int k = 0; k < n; ++k)
-      flux_pair<Policy>(pi, parts[b.j[k]], b.pair(k), params, b.both[k] ? &shares[b.j[k]] : nullptr);
+    for (int k = 0; k < n; ++k) {
+      FluxShare* share = &shares[b.j[k]];
+      flux_pair<Policy>(pi, parts[b.j[k]], b.pair(k), params, b.both[k] ? share : nullptr, b.both[k] ? nullptr : share);
+    }
     return;
   }
   constexpr int C = ForcePairBatch::capacity;

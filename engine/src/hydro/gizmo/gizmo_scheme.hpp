@@ -108,6 +108,10 @@ struct GizmoScheme {
     flux_batch<Policy>(pi, parts, sources, batch, params, shares);
   }
   static void receive_pair(Part& p, PairShare& share) { receive_flux<Policy>(p, share); }
+  // The conservative exchange also leaves inactive partners their share (the force loop's
+  // blocks, taken in block order: the same bits at any thread count up to 8).
+  static bool shares_to_inactive(const Params& params) { return params.conservative_flux_exchange; }
+  static void receive_inactive(Part& p, PairShare& share) { receive_exchange(p, share); }
   // a_hydro stays zero: the flux rates live in dp_dt, and the gravity time step (docs/physics.md 4,
   // sqrt(2 eta eps / |a_grav + a_hydro|)) must see gravity alone for GIZMO, as in SWIFT, whose
   // GIZMO parts carry no hydro acceleration into gravity_compute_timestep_self. Counting dp/dt / m
