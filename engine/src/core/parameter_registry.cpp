@@ -96,7 +96,7 @@ const std::vector<ParameterSpec>& parameter_registry() {
       {"InitialConditions", "smoothing_length_scaling", T::number, "1", "factor applied to the ICs' h"},
 
       {"Neighbours", "list_scale", T::number, "0",
-       "0: automatic (1.2 for GIZMO, 1.3 for SPH); else in (1.15, 3]: Verlet lists reach this times H when "
+       "0: automatic (1.2 for GIZMO, 1.25 for SPH); else in (1.15, 3]: Verlet lists reach this times H when "
        "built; a larger skin lasts more steps but is screened every step. Speed only: results are identical "
        "for any value"},
 

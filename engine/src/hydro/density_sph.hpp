@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hydro/force_pair_batch.hpp"
 #include "hydro/sph_common.hpp"
 #include "io/output_field.hpp"
 
@@ -135,6 +136,58 @@ struct DensitySph {
     }
     pi.dh_dt -= pj.m / pj.rho * dvdx * gi;
     pi.v_sig = std::max(pi.v_sig, visc.v_sig);
+  }
+
+  // The pairs of one chunk of partners (sim/force_loop.hpp): each pair's terms side by side in
+  // SIMD lanes (the two divisions and the gathers of the partners' sources among them), then
+  // added into i one partner at a time in the chunk's order. The terms are force_pair's
+  // expressions with the multiply-adds that GCC fuses in force_pair (-ffp-contract=fast) written
+  // out as std::fma, and the sums are force_pair's (fused where it fuses them): the same bits
+  // (tests/test_force_chunk.cpp). Left to the compiler, the loops would fuse other products: a
+  // vectorised loop takes a different operand of a + b * c + d * e, and a vectorised in-order sum
+  // rounds each product before adding it.
+  static void force_chunk(Part& pi, const ForceSource* sources, const ForcePairBatch& b, const Params&) {
+    constexpr int capacity = ForcePairBatch::capacity;
+    alignas(64) double acc[capacity], heat[capacity], heat_factor[capacity], dh_factor[capacity], gi_of[capacity];
+    const double P_over_rho2_i = pi.f_gradh * pi.P / (pi.rho * pi.rho);
+    const Vec3 vi = pi.v;
+    const double ci = pi.c, rhoi = pi.rho, Bi = pi.balsara;
+    double v_sig = pi.v_sig;
+#pragma omp simd reduction(max : v_sig)
+    for (int k = 0; k < b.n; ++k) {
+      const ForceSource& pj = sources[b.j[k]];
+      const double vx = vi.x - pj.v.x, vy = vi.y - pj.v.y, vz = vi.z - pj.v.z;
+      const double gi = b.dWi[k] * b.r_inv[k];
+      const double gj = b.dWj[k] * b.r_inv[k];
+      const double g_mean = 0.5 * (gi + gj);
+      const double dvdx = std::fma(vz, b.dz[k], std::fma(vx, b.dx[k], vy * b.dy[k]));
+      // sph::viscosity
+      const double mu = std::min(dvdx, 0.0) * b.r_inv[k];
+      const double pair_v_sig = std::fma(-sph::viscosity_beta, mu, ci + pj.c);
+      const double nu = -0.5 * (Bi + pj.balsara) * mu * pair_v_sig / (rhoi + pj.rho);
+      acc[k] = -pj.m * std::fma(nu, g_mean, std::fma(P_over_rho2_i, gi, pj.P_over_rho2 * gj));
+      const double visc_heating_factor = 0.5 * pj.m * nu * dvdx;  // times g_mean: the heating
+      if constexpr (is_entropy)
+        heat_factor[k] = visc_heating_factor, heat[k] = g_mean;
+      else
+        heat[k] = std::fma(visc_heating_factor, g_mean, pj.m * P_over_rho2_i * dvdx * gi);
+      dh_factor[k] = pj.m / pj.rho * dvdx;
+      gi_of[k] = gi;
+      v_sig = std::max(v_sig, pair_v_sig);  // a maximum: the same in any order
+    }
+    Vec3 a = pi.a_hydro;
+    double dthermal = pi.dthermal_dt, dh = pi.dh_dt;
+    for (int k = 0; k < b.n; ++k) {
+      a.x = std::fma(acc[k], b.dx[k], a.x);
+      a.y = std::fma(acc[k], b.dy[k], a.y);
+      a.z = std::fma(acc[k], b.dz[k], a.z);
+      if constexpr (is_entropy)
+        dthermal = std::fma(heat_factor[k], heat[k], dthermal);
+      else
+        dthermal += heat[k];
+      dh = std::fma(-dh_factor[k], gi_of[k], dh);
+    }
+    pi.a_hydro = a, pi.dthermal_dt = dthermal, pi.dh_dt = dh, pi.v_sig = v_sig;
   }
 
   static void end_force(Part& p) {

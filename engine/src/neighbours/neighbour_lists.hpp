@@ -6,7 +6,7 @@
 // covers()); the lists only remember what they were built with.
 //
 // Memory: the entries are stored packed, mostly one byte each (packed_lists.hpp). A list of ~125
-// partners (scale 1.3) then takes ~150 bytes instead of 500.
+// partners (scale 1.3; ~110 at the default 1.25) then takes ~150 bytes instead of 500.
 #include <cstddef>
 #include <cstdint>
 #include <span>

@@ -223,10 +223,11 @@ class NeighbourSearch {
   }
 
   // Walks the tree for the particles of `node` active at `now` (their supports times `margin`),
-  // unless the lists are in use; returns the node.
+  // unless the lists are in use; returns the node. `reach`: the walk's radius (0 without a walk).
   const TreeNode& walk_leaf(const TreeNode& node, const std::vector<Part>& parts, IntegerTime now, WalkKind kind,
-                            double margin, std::vector<LeafHit>& hits) const {
+                            double margin, std::vector<LeafHit>& hits, double* reach = nullptr) const {
     hits.clear();
+    if (reach) *reach = 0;
     if (lists_in_use_) return node;
     constexpr double inf = std::numeric_limits<double>::infinity();
     Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
@@ -238,6 +239,7 @@ class NeighbourSearch {
     }
     tree_.walk(lo, hi, margin * H_max, kind, hits);
     drop_stale(hits);
+    if (reach) *reach = margin * H_max;
     return node;
   }
 

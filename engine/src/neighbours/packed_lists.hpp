@@ -76,10 +76,13 @@ class PackedList {
   PackedList(const std::uint8_t* bytes, std::uint32_t i, std::uint32_t count) : bytes_(bytes), i_(i), count_(count) {}
   // Every entry into out[0 .. size()), in order: the loops' bulk read, with the decoder's state in
   // registers (an iterator kept in memory and a call per entry cost more than the entries' use).
+  // (The count is read once: out may alias it as far as the compiler knows, which made it reload
+  // count_ after every store, a fifth of the loop's time.)
   void decode_into(std::uint32_t* out) const {
     const std::uint8_t* b = bytes_;
     std::uint32_t value = i_;
-    for (std::uint32_t k = 0; k < count_; ++k) {
+    const std::uint32_t count = count_;
+    for (std::uint32_t k = 0; k < count; ++k) {
       decode_entry(b, value);
       out[k] = value;
     }

@@ -50,14 +50,19 @@ class DensityLoop {
       NeighbourList list;
       std::vector<std::uint32_t> mine;
       // One particle's solve; false when its gathers reached beyond what is drifted.
-      auto solve = [&](std::uint32_t i, const std::vector<LeafHit>* leaf_hits) {
+      // `leaf_reach`: the radius of the walk of i's leaf into `leaf_hits`. A wider gather that
+      // stays within it takes the leaf's hits too: they hold every leaf a walk for i alone would
+      // find (i lies in the leaf's box of active particles), in the same order, and the leaves
+      // within that reach were drifted for this step (touched_leaves covers it).
+      auto solve = [&](std::uint32_t i, const std::vector<LeafHit>* leaf_hits, double leaf_reach) {
         Part& p = parts[i];
         double gathered = search.first_gather_radius(i);
         bool complete = search.gather(i, gathered, leaf_hits, own_hits, list);
         auto ensure_radius = [&](double H) {
           if (H <= gathered) return;
           gathered = Search::search_margin * H;
-          complete = search.gather(i, gathered, nullptr, own_hits, list) && complete;
+          const bool leaf_serves = leaf_hits && gathered <= leaf_reach;
+          complete = search.gather(i, gathered, leaf_serves ? leaf_hits : nullptr, own_hits, list) && complete;
         };
         const auto result = solve_smoothing_length<K>(p.h, list, solver, ensure_radius);
         if (!complete) return false;
@@ -83,13 +88,14 @@ class DensityLoop {
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t u = 0; u < units; ++u) {
         if (only) {
-          if (!solve((*only)[u], nullptr)) mine.push_back((*only)[u]);
+          if (!solve((*only)[u], nullptr, 0.0)) mine.push_back((*only)[u]);
           continue;
         }
-        const TreeNode& node =
-            search.walk_leaf(nodes[leaves[u]], parts, stepper.now(), WalkKind::gather, Search::search_margin, hits);
+        double reach = 0;
+        const TreeNode& node = search.walk_leaf(nodes[leaves[u]], parts, stepper.now(), WalkKind::gather,
+                                                Search::search_margin, hits, &reach);
         for (auto i = node.begin; i < node.end; ++i)
-          if (stepper.is_active(parts[i]) && !solve(i, &hits)) mine.push_back(i);
+          if (stepper.is_active(parts[i]) && !solve(i, &hits, reach)) mine.push_back(i);
       }
 #pragma omp critical
       again.insert(again.end(), mine.begin(), mine.end());

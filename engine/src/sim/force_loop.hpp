@@ -142,6 +142,11 @@ class ForceLoop {
     ForcePairBatch batch;
     auto flush = [&] {
       batch.geometry<K>(hi_inv, Hi2);
+      if constexpr (with_sources && requires { S::force_chunk(pi, sources, batch, params); }) {
+        S::force_chunk(pi, sources, batch, params);  // the chunk's pairs in SIMD lanes, the same sums
+        batch.n = 0;
+        return;
+      }
       for (int k = 0; k < batch.n; ++k) {
         const std::uint32_t j = batch.j[k];
         if constexpr (inactive_shares)

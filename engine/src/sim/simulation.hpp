@@ -223,10 +223,12 @@ class Simulation {
     return config;
   }
   // GIZMO's steps are several times shorter, so a thinner skin lasts as many steps (measured
-  // best on Gresho N = 16 and Sod: 1.2 for GIZMO, 1.3 for SPH).
+  // best on Gresho N = 16 and Sod: 1.2 for GIZMO; for SPH 1.25, bench/issue19_results.md
+  // session 13: Sod 16 du's lists expire with the tree rebuilds at 1.25 as at 1.3, with 11 %
+  // fewer candidates to screen).
   static double list_scale(const RunConfig& config) {
     if (config.list_scale > 0) return config.list_scale;
-    return ForceLoop<S, K>::symmetric ? 1.2 : 1.3;
+    return ForceLoop<S, K>::symmetric ? 1.2 : 1.25;
   }
 
   // ---- the stages of a step -------------------------------------------------------------------
