@@ -142,7 +142,7 @@ struct DensitySph {
   // SIMD lanes (the two divisions and the gathers of the partners' sources among them), then
   // added into i one partner at a time in the chunk's order. The terms are force_pair's
   // expressions with the multiply-adds that GCC fuses in force_pair (-ffp-contract=fast) written
-  // out as std::fma, and the sums are force_pair's (fused where it fuses them): the same bits
+  // out as madd (force_pair_batch.hpp), and the sums are force_pair's (fused where it fuses them): the same bits
   // (tests/test_force_chunk.cpp). Left to the compiler, the loops would fuse other products: a
   // vectorised loop takes a different operand of a + b * c + d * e, and a vectorised in-order sum
   // rounds each product before adding it.
@@ -160,17 +160,17 @@ struct DensitySph {
       const double gi = b.dWi[k] * b.r_inv[k];
       const double gj = b.dWj[k] * b.r_inv[k];
       const double g_mean = 0.5 * (gi + gj);
-      const double dvdx = std::fma(vz, b.dz[k], std::fma(vx, b.dx[k], vy * b.dy[k]));
+      const double dvdx = madd(vz, b.dz[k], madd(vx, b.dx[k], vy * b.dy[k]));
       // sph::viscosity
       const double mu = std::min(dvdx, 0.0) * b.r_inv[k];
-      const double pair_v_sig = std::fma(-sph::viscosity_beta, mu, ci + pj.c);
+      const double pair_v_sig = madd(-sph::viscosity_beta, mu, ci + pj.c);
       const double nu = -0.5 * (Bi + pj.balsara) * mu * pair_v_sig / (rhoi + pj.rho);
-      acc[k] = -pj.m * std::fma(nu, g_mean, std::fma(P_over_rho2_i, gi, pj.P_over_rho2 * gj));
+      acc[k] = -pj.m * madd(nu, g_mean, madd(P_over_rho2_i, gi, pj.P_over_rho2 * gj));
       const double visc_heating_factor = 0.5 * pj.m * nu * dvdx;  // times g_mean: the heating
       if constexpr (is_entropy)
         heat_factor[k] = visc_heating_factor, heat[k] = g_mean;
       else
-        heat[k] = std::fma(visc_heating_factor, g_mean, pj.m * P_over_rho2_i * dvdx * gi);
+        heat[k] = madd(visc_heating_factor, g_mean, pj.m * P_over_rho2_i * dvdx * gi);
       dh_factor[k] = pj.m / pj.rho * dvdx;
       gi_of[k] = gi;
       v_sig = std::max(v_sig, pair_v_sig);  // a maximum: the same in any order
@@ -178,14 +178,14 @@ struct DensitySph {
     Vec3 a = pi.a_hydro;
     double dthermal = pi.dthermal_dt, dh = pi.dh_dt;
     for (int k = 0; k < b.n; ++k) {
-      a.x = std::fma(acc[k], b.dx[k], a.x);
-      a.y = std::fma(acc[k], b.dy[k], a.y);
-      a.z = std::fma(acc[k], b.dz[k], a.z);
+      a.x = madd(acc[k], b.dx[k], a.x);
+      a.y = madd(acc[k], b.dy[k], a.y);
+      a.z = madd(acc[k], b.dz[k], a.z);
       if constexpr (is_entropy)
-        dthermal = std::fma(heat_factor[k], heat[k], dthermal);
+        dthermal = madd(heat_factor[k], heat[k], dthermal);
       else
         dthermal += heat[k];
-      dh = std::fma(-dh_factor[k], gi_of[k], dh);
+      dh = madd(-dh_factor[k], gi_of[k], dh);
     }
     pi.a_hydro = a, pi.dthermal_dt = dthermal, pi.dh_dt = dh, pi.v_sig = v_sig;
   }

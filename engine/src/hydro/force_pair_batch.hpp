@@ -11,6 +11,18 @@
 
 namespace arena {
 
+// a * b + c as the compiler builds it in scalar pair code: one fused operation where the target
+// has a fast FMA (GCC then contracts a * b + c into one), a product and a sum where it has none.
+// A vectorised loop that must keep a scalar loop's bits spells its multiply-adds with this, and a
+// build without FMA (-DARENA_NATIVE=OFF) does not call libm's software fma.
+inline double madd(double a, double b, double c) {
+#ifdef __FP_FAST_FMA
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
 struct ForcePairBatch {
   static constexpr int capacity = 32;
   int n = 0;
