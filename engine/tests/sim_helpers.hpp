@@ -38,6 +38,26 @@ inline InitialConditions lattice(int n, double rho = 1.0, double u = 1.0, double
   return ic;
 }
 
+// The particles of an n^3 unit lattice (density 1, u = `u`) within `radius` of the box centre, at
+// rest in an open box of the lattice's size: the self-gravitating balls of the collapse tests.
+inline InitialConditions lattice_ball(int n, double radius, double u) {
+  const auto grid = lattice(n, 1.0, u);
+  InitialConditions ic;
+  ic.box.periodic = false;
+  ic.box.size = grid.box.size;
+  const Vec3 centre = 0.5 * grid.box.size;
+  for (std::size_t i = 0; i < grid.x.size(); ++i)
+    if (norm(grid.x[i] - centre) < radius) {
+      ic.x.push_back(grid.x[i]);
+      ic.v.push_back({});
+      ic.m.push_back(grid.m[i]);
+      ic.h.push_back(grid.h[i]);
+      ic.u.push_back(grid.u[i]);
+      ic.id.push_back(grid.id[i]);
+    }
+  return ic;
+}
+
 inline RunConfig config_for(const std::string& name, double t_end, double dt_max = 1e-2) {
   RunConfig c;
   c.time_end = t_end;

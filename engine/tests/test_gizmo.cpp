@@ -597,19 +597,7 @@ TYPED_TEST(GizmoRun, PredictedConversionIsSecondOrder) {
 // halvings. Returns the drifts in units of E_kin + E_therm + |E_pot| at t = 0.
 template <class S>
 std::vector<double> collapse_drifts(EnergyConversion conversion, int passes, double dt0) {
-  const auto grid = test::lattice(10, 1.0, 0.05);
-  InitialConditions ic;
-  ic.box.periodic = false;
-  ic.box.size = grid.box.size;
-  for (std::size_t i = 0; i < grid.x.size(); ++i)
-    if (norm(grid.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.45) {
-      ic.x.push_back(grid.x[i]);
-      ic.v.push_back({});
-      ic.m.push_back(grid.m[i]);
-      ic.h.push_back(grid.h[i]);
-      ic.u.push_back(grid.u[i]);
-      ic.id.push_back(grid.id[i]);
-    }
+  const auto ic = test::lattice_ball(10, 0.45, 0.05);
   Params params;
   params.energy_conversion = conversion;
   std::vector<double> drift(passes);

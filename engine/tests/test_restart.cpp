@@ -40,18 +40,6 @@ Scene blast() {
 // GIZMO-MFV (masses change) collapsing under gravity in an open box: the gravity tree's
 // refit-or-rebuild state must survive the restart too.
 Scene collapse() {
-  auto grid = lattice(12, 1.0, 0.05);
-  InitialConditions ic;
-  ic.box.periodic = false;
-  for (std::size_t i = 0; i < grid.x.size(); ++i)
-    if (norm(grid.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.45) {
-      ic.x.push_back(grid.x[i]);
-      ic.v.push_back({});
-      ic.m.push_back(grid.m[i]);
-      ic.h.push_back(grid.h[i]);
-      ic.u.push_back(grid.u[i]);
-      ic.id.push_back(grid.id[i]);
-    }
   return {"collapse",
           "Scheme: {name: gizmo-mfv, kernel: cubic-spline}\n"
           "TimeIntegration: {time_end: 0.3, dt_max: 0.01, timestep_limiter: false}\n"
@@ -59,7 +47,7 @@ Scene collapse() {
           "Snapshots: {basename: snap, output_dir: out, output_list: [0.1, 0.2]}\n"
           "Statistics: {delta_time: 0.01}\n"
           "Gravity: {enabled: true, softening: 0.02}\n",
-          ic};
+          lattice_ball(12, 0.45, 0.05)};
 }
 
 std::string prepare(const Scene& scene) {
