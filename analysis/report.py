@@ -507,6 +507,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--records", nargs="*", default=[], help="score records (JSON)")
     parser.add_argument("--stress-records", nargs="*", default=[],
                         help="stress-classify records (JSON): adds the stress-suite section")
+    parser.add_argument("--stress-known", help="stress/known.yaml: explanations of the failing stress cells")
     parser.add_argument("--figures", nargs="*", default=[], help="profile_/convergence_/glass_energy_ PNGs")
     parser.add_argument("--glass-summaries", nargs="*", default=[], help="glass runs' run_summary.json")
     parser.add_argument("--glass-quality", nargs="*", default=[], help="ics glass-quality JSON files")
@@ -530,7 +531,7 @@ def run_cli(args: argparse.Namespace) -> int:
     if args.stress_records:
         from analysis.stress_matrix import load_stress_records
 
-        stress = load_stress_records(args.stress_records)
+        stress = load_stress_records(args.stress_records, args.stress_known)
     paths = build_report(args.study, args.title, records, args.figures, args.out_dir, fiducials,
                          args.glass_summaries, args.glass_quality, args.configs, args.engine_stamp,
                          args.repo, args.scores_csv, stress_records=stress)

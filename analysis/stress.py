@@ -37,7 +37,12 @@ OUTCOMES = ("ran", "wrong answer", "failed check", "timeout")
 
 def load_scene(path: str | Path) -> dict[str, Any]:
     """A stress scene file; the scene name defaults to the file's stem."""
-    scene = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+    try:
+        scene = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+    except yaml.YAMLError as err:
+        raise ValueError(f"{path}: not YAML: {' '.join(str(err).split())}") from None
+    if not isinstance(scene, dict):
+        raise ValueError(f"{path}: must be a mapping of keys")
     scene.setdefault("scene", Path(path).stem)
     scene.setdefault("check", {})
     return scene

@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 from typing import Any, Iterable
 
+from analysis import stress_known
 from analysis.stress import OUTCOMES
 from toolbox.atomic import write_text
 from toolbox.engine import scheme_rank
@@ -24,14 +25,19 @@ SCENE_ORDER = ("sedov-hard", "noh", "sod-hard", "blast2", "gresho-long", "noisy-
 COLOURS = {"ran": "#cfeccf", "wrong answer": "#ffe2a8", "failed check": "#f7b7b7",
            "timeout": "#d9c8ef"}
 CSV_COLUMNS = ["scene", "scheme", "kernel", "outcome", "time_reached", "time_end", "error",
-               "error_time", "energy_drift", "explanation", "wall_seconds", "steps",
+               "error_time", "energy_drift", "explanation", "mechanism", "wall_seconds", "steps",
                "num_particles"]
 
 
-def load_stress_records(paths: Iterable[str | Path]) -> list[dict[str, Any]]:
+def load_stress_records(paths: Iterable[str | Path], known: str | Path | None = None) -> list[dict[str, Any]]:
     """Records in matrix order: scenes as in SCENE_ORDER (others in the order given), then
-    schemes in `arena list` order, then kernels."""
+    schemes in `arena list` order, then kernels. With a `known` file (analysis/stress_known.py)
+    each record that did not run carries its measured explanation, or None, as "known"."""
     records = [json.loads(Path(p).read_text(encoding="utf-8")) for p in paths]
+    if known is not None:
+        explained = stress_known.load_known(known)
+        for r in records:
+            r["known"] = None if r["outcome"] == "ran" else stress_known.explanation(explained, r)
     first = {}
     for i, r in enumerate(records):
         first.setdefault(r["scene"], i)
@@ -87,6 +93,7 @@ def write_matrix_csv(path: str | Path, records: list[dict[str, Any]]) -> None:
     for r in records:
         row = {k: r.get(k) for k in CSV_COLUMNS}
         row["energy_drift"] = (r.get("figures") or {}).get("energy_drift")
+        row["mechanism"] = "" if r["outcome"] == "ran" else stress_known.text(r.get("known"))
         writer.writerow({k: "" if v is None else v for k, v in row.items()})
     write_text(path, buf.getvalue())
 
@@ -155,18 +162,20 @@ def scene_lines(records: list[dict[str, Any]]) -> list[str]:
 
 
 def failure_lines(records: list[dict[str, Any]]) -> list[str]:
-    """One line per run that did not simply run: label, outcome, explanation."""
+    """One line per run that did not simply run: label, outcome, the check's figures, then the
+    measured mechanism and the published scheme's behaviour, or "not explained"."""
     return [f"{r['scene']}/{r['scheme']}/{r['kernel']}: {r['outcome']}: {r.get('explanation') or ''}"
-            for r in records if r["outcome"] != "ran"]
+            f" -- {stress_known.text(r.get('known'))}" for r in records if r["outcome"] != "ran"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--records", required=True, nargs="+", help="stress-classify records (JSON)")
     parser.add_argument("--out", required=True, help="output prefix: PREFIX.csv, PREFIX.png")
+    parser.add_argument("--known", help="stress/known.yaml: the measured explanations of failing cells")
 
 
 def run_cli(args: argparse.Namespace) -> int:
-    records = load_stress_records(args.records)
+    records = load_stress_records(args.records, args.known)
     write_matrix_csv(f"{args.out}.csv", records)
     matrix_figure(records, args.out)
     c = counts(records)

@@ -77,6 +77,7 @@ rule report:
         records=[score_file(r["test"], r["scheme"], r["kernel"], r["n"], r["variant"]) for r in RUNS],
         csv=[f"{R}/scores.csv"] if RUNS else [],
         stress=stress_records(),  # pipelines/stress.smk (empty unless the config has `stress:`)
+        stress_known=stress_known_files(),
         figures=report_figures(),
         glass_summaries=[f"{glass_dir(s, k, g)}/run_summary.json" for s, k, g in GLASSES],
         glass_quality=[f"{R}/glass/{s}/{k}/quality_{g}.json" for s, k, g in GLASSES],
@@ -100,9 +101,10 @@ rule report:
         fiducial=" ".join(f"{t}={fiducial(t)}" for t in TESTS),
         title=CFG["report"].get("title", "SPH Arena study"),
         scan_params=" ".join(s["parameter"] for s in SCANS) or "none",
+        stress_known=lambda w, input: f"--stress-known {input.stress_known}" if input.stress_known else "",
     shell:
         "python3 -m analysis report --study {params.study} --title '{params.title}' --records {input.records} "
-        "--stress-records {input.stress} --figures {input.figures} --glass-summaries {input.glass_summaries} "
+        "--stress-records {input.stress} {params.stress_known} --figures {input.figures} --glass-summaries {input.glass_summaries} "
         "--glass-quality {input.glass_quality} --engine-stamp {input.stamp} "
         "--configs {input.configs} {input.schemes} --fiducial {params.fiducial} "
         "--out-dir {params.outdir} > {log} 2>&1"

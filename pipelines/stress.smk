@@ -97,7 +97,8 @@ if STRESS_RUNS:
 
     rule stress_matrix:
         input:
-            stress_records(),
+            records=stress_records(),
+            known=stress_known_files(),
         output:
             csv=f"{SR}/matrix.csv",
             png=f"{SR}/matrix.png",
@@ -109,5 +110,7 @@ if STRESS_RUNS:
             runtime=python_runtime(lambda w: len(STRESS_RUNS)),
         params:
             prefix=lambda w, output: os.path.splitext(output.csv)[0],
+            known=lambda w, input: f"--known {input.known}" if input.known else "",
         shell:
-            "python3 -m analysis stress-matrix --records {input} --out {params.prefix} > {log} 2>&1"
+            "python3 -m analysis stress-matrix --records {input.records} {params.known} --out {params.prefix} "
+            "> {log} 2>&1"

@@ -58,6 +58,13 @@ def stress_records():
     return [stress_record_file(r["scene"], r["scheme"], r["kernel"]) for r in STRESS_RUNS]
 
 
+def stress_known_files():
+    """[<scene_dir>/known.yaml] when the suite runs and the file exists: the measured
+    explanations of failing cells (analysis/stress_known.py), read by the matrix and the report."""
+    path = STRESS_DIR / "known.yaml"
+    return [str(path)] if STRESS_RUNS and path.exists() else []
+
+
 def stress_targets():
     """What `rule all` needs from this stage (nothing when the suite is off)."""
     return [f"{SR}/matrix.csv", f"{SR}/matrix.png"] if STRESS_RUNS else []

@@ -152,8 +152,9 @@ def test_matrix_table_and_failure_lines(tmp_path) -> None:
     assert cells[("du", "noh")]["outcome"] == "failed check" and cells[("du", "noh")]["text"] == "FAILED t=0.25"
     assert cells[("pu", "noh")]["text"] == "ran err 0.123" and cells[("pu", "blast2")]["text"] == "WRONG energy_drift 0.2"
     assert [c for row in table["rows"] if row["scheme"] == "du" for c in row["cells"]][1] is None  # no du blast2
-    assert failure_lines(ordered) == ["noh/du/wendland-c2: failed check: health check: u negative at t = 0.25",
-                                      "blast2/pu/wendland-c2: wrong answer: energy_drift 0.2 > 0.01"]
+    assert failure_lines(ordered) == [
+        "noh/du/wendland-c2: failed check: health check: u negative at t = 0.25 -- not explained",
+        "blast2/pu/wendland-c2: wrong answer: energy_drift 0.2 > 0.01 -- not explained"]
 
 
 def test_record_carries_title_and_limits(tmp_path) -> None:
@@ -167,3 +168,109 @@ def test_record_carries_title_and_limits(tmp_path) -> None:
     assert rec["limits"] == {"max_energy_drift": 0.01, "max_momentum_drift": 0.01}
     assert scene_lines([rec]) == ["blast2: Two interacting blast waves (check conservation; "
                                   "energy_drift <= 0.01, momentum_drift <= 0.01)"]
+
+
+KNOWN = """\
+blast2:
+  - schemes: [pu]
+    outcome: wrong answer
+    mechanism: one-sided fluxes
+    published: the same in SWIFT
+    see: stress/README.md
+noh:
+  - schemes: [du, da]
+    kernels: [cubic-spline]
+    outcome: failed check
+    mechanism: 'u negative: a cold pre-shock'
+    published: not run
+"""
+
+
+def _records(tmp_path, recs) -> list[Path]:
+    paths = []
+    for i, r in enumerate(recs):
+        paths.append(tmp_path / f"{i}.json")
+        paths[-1].write_text(json.dumps(r))
+    return paths
+
+
+def test_known_file_explains_only_its_cells(tmp_path) -> None:
+    from analysis.stress_matrix import write_matrix_csv
+
+    known = tmp_path / "known.yaml"
+    known.write_text(KNOWN)
+    fail = {"outcome": "failed check", "explanation": "health check: u negative at t = 0.25"}
+    recs = [dict(fail, scene="noh", scheme="du", kernel="cubic-spline"),
+            dict(fail, scene="noh", scheme="du", kernel="wendland-c2"),      # other kernel
+            dict(fail, scene="noh", scheme="pu", kernel="cubic-spline"),     # other scheme
+            {"scene": "blast2", "scheme": "pu", "kernel": "cubic-spline", "outcome": "wrong answer",
+             "explanation": "energy_drift 0.2 > 0.01"},
+            {"scene": "blast2", "scheme": "pu", "kernel": "quintic-spline", "outcome": "timeout",
+             "explanation": "killed"},                                        # other outcome
+            {"scene": "blast2", "scheme": "pu", "kernel": "wendland-c2", "outcome": "ran", "error": 0.1}]
+    ordered = load_stress_records(_records(tmp_path, recs), known)
+    by = {(r["scene"], r["kernel"], r["scheme"]): r["known"] for r in ordered}
+    assert by[("noh", "cubic-spline", "du")] == {"mechanism": "u negative: a cold pre-shock", "published": "not run"}
+    assert by[("noh", "wendland-c2", "du")] is None and by[("noh", "cubic-spline", "pu")] is None
+    assert by[("blast2", "quintic-spline", "pu")] is None and by[("blast2", "wendland-c2", "pu")] is None
+    lines = failure_lines(ordered)
+    assert "blast2/pu/cubic-spline: wrong answer: energy_drift 0.2 > 0.01 -- mechanism: one-sided fluxes; " \
+           "published scheme: the same in SWIFT (stress/README.md)" in lines
+    assert "blast2/pu/quintic-spline: timeout: killed -- not explained" in lines
+    assert len(lines) == 5  # the run that ran has no line
+    write_matrix_csv(tmp_path / "m.csv", ordered)
+    import csv
+    rows = {(r["scene"], r["scheme"], r["kernel"]): r["mechanism"] for r in csv.DictReader(open(tmp_path / "m.csv"))}
+    assert rows[("noh", "du", "cubic-spline")].startswith("mechanism: u negative")
+    assert rows[("noh", "du", "wendland-c2")] == "not explained" and rows[("blast2", "pu", "wendland-c2")] == ""
+
+
+@pytest.mark.parametrize("text, field", [
+    ("noh:\n  - {schemes: [pu], outcome: wrong answer, mechanism: m}", "noh[0].published: missing"),
+    ("noh:\n  - {schemes: [pu], outcome: crashed, mechanism: m, published: p}", "noh[0].outcome"),
+    ("noh:\n  - {schemes: [pu], outcome: ran, mechanism: m, published: p}", "noh[0].outcome"),
+    ("noh:\n  - {schemes: pu, outcome: timeout, mechanism: m, published: p}", "noh[0].schemes: must be a non-empty list"),
+    ("noh:\n  - {schemes: [pu], outcome: timeout, mechanism: m, published: p, why: w}", "noh[0].why: unknown field"),
+    ("noh:\n  - just text", "noh[0]: must be a mapping"),
+    ("noh: {schemes: [pu]}", "noh: must be a list"),
+    ("- noh", "must map scene names"),
+    ("noh:\n  - {schemes: [pu], outcome: [x: y", "not YAML"),
+])
+def test_bad_known_file_is_one_line_naming_file_and_field(tmp_path, capsys, text, field) -> None:
+    from analysis.__main__ import main
+
+    known = tmp_path / "known.yaml"
+    known.write_text(text + "\n")
+    paths = _records(tmp_path, [{"scene": "noh", "scheme": "pu", "kernel": "cubic-spline", "outcome": "ran"}])
+    code = main(["stress-matrix", "--records", *map(str, paths), "--known", str(known),
+                 "--out", str(tmp_path / "matrix")])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and not (tmp_path / "matrix.csv").exists()
+    assert len(err.splitlines()) == 1 and str(known) in err and field in err
+
+
+def test_malformed_scene_file_is_one_line(tmp_path, capsys) -> None:
+    from analysis.__main__ import main
+
+    scene = tmp_path / "noh.yaml"
+    scene.write_text("check: {kind: noh, max_error: [0.75\n")
+    run = tmp_path / "run"
+    _summary(run, snapshots=[])
+    out = tmp_path / "record.json"
+    code = main(["stress-classify", "--scene", str(scene), "--summary", str(run / "run_summary.json"),
+                 "--scheme", "pu", "--kernel", "cubic-spline", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and not out.exists() and len(err.splitlines()) == 1 and str(scene) in err
+
+
+def test_repository_known_file_names_real_scenes_schemes_and_kernels() -> None:
+    from analysis.stress_known import load_known
+
+    root = Path(__file__).resolve().parents[2]
+    known = load_known(root / "stress" / "known.yaml")
+    schemes = {p.stem for p in (root / "configs" / "schemes").glob("*.yaml")}
+    kernels = {"cubic-spline", "quintic-spline", "wendland-c2"}
+    assert known and set(known) <= {p.stem for p in (root / "stress").glob("*.yaml")} - {"known"}
+    for entries in known.values():
+        for entry in entries:
+            assert set(entry["schemes"]) <= schemes and set(entry.get("kernels", [])) <= kernels

@@ -78,10 +78,18 @@ def test_report_matrix_matches_records(stress_tiny):
     for rec in records.values():  # every failure explained in one line
         if rec["outcome"] != "ran":
             assert f"{rec['scene']}/{rec['scheme']}/{rec['kernel']}: {rec['outcome']}" in page
+    # stress_scenes/known.yaml explains du's sedov-fail beside its cell; pu's says it has none
+    lines = re.findall(r"<li>(sedov-fail/\w+/wendland-c2: failed check: [^<]*)</li>", page)
+    assert len(lines) == 2 and lines[0].startswith("sedov-fail/du/")
+    assert "-- mechanism: dt_min 1e-3 is above the hot particles" in lines[0]
+    assert lines[1].endswith("-- not explained")
     with open(out / "stress" / "matrix.csv", newline="") as handle:
         rows = list(csv.DictReader(handle))
     assert {(r["scene"], r["scheme"], r["kernel"]): r["outcome"] for r in rows} == {
         k: v["outcome"] for k, v in records.items()}
+    mechanism = {(r["scene"], r["scheme"]): r["mechanism"] for r in rows}
+    assert mechanism[("sedov-fail", "du")].startswith("mechanism: dt_min") and mechanism[("noh-small", "du")] in (
+        "", "not explained")  # ran, or a wrong answer nobody explained
 
 
 def test_default_study_plans_no_stress_and_stress_config_plans_the_matrix(tmp_path):
