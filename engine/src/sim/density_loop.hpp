@@ -166,9 +166,18 @@ class DensityLoop {
       inside[pairs] = static_cast<std::uint32_t>(k);
       pairs += w[k] == 0.0 ? 0 : 1;
     }
-    for (std::size_t c = 0; c < pairs; ++c) {
-      const std::size_t k = inside[c];
-      S::density_pair(p, parts[list.neighbour(k)], DensityPair{list.separation(k), list.distance(k), list.W(k)});
+    if constexpr (requires { typename S::DensitySums; }) {  // sums in locals, for schemes that need no partner
+      auto sums = S::density_sums_begin(p);
+      for (std::size_t c = 0; c < pairs; ++c) {
+        const std::size_t k = inside[c];
+        S::density_pair(sums, DensityPair{list.separation(k), list.distance(k), list.W(k)});
+      }
+      S::density_sums_end(p, sums);
+    } else {
+      for (std::size_t c = 0; c < pairs; ++c) {
+        const std::size_t k = inside[c];
+        S::density_pair(p, parts[list.neighbour(k)], DensityPair{list.separation(k), list.distance(k), list.W(k)});
+      }
     }
     S::density_finish(p, ctx);
     return pairs;

@@ -7,12 +7,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 
 #include "core/errors.hpp"
 #include "core/parameters.hpp"
 #include "core/particle.hpp"
+#include "hydro/force_pair_batch.hpp"
 #include "hydro/gizmo/riemann_hllc.hpp"
 #include "hydro/pair_geometry.hpp"
 
@@ -235,6 +237,30 @@ inline void density_pair(GizmoPart& pi, const DensityPair& pair) {
     for (int b = 0; b < 3; ++b) pi.E(a, b) += pair.dx[a] * pair.dx[b] * W;
 }
 
+// The same sums held in locals over a particle's neighbours (DensityLoop::accumulate_density): kept
+// in pi they went through memory at every neighbour (a store into pi could alias the neighbour
+// list), ten stores per pair that bounded the loop (perf, Gresho 32^3 MFM: bench/issue19_results.md
+// session 15). E is symmetric term by term (x_a x_b = x_b x_a), so its upper triangle is summed and
+// mirrored: the same bits as the nine sums.
+struct DensitySums {
+  double kernel_sum, xx, xy, xz, yy, yz, zz;
+};
+inline DensitySums density_sums_begin(const GizmoPart& p) {
+  return {p.kernel_sum, p.E(0, 0), p.E(0, 1), p.E(0, 2), p.E(1, 1), p.E(1, 2), p.E(2, 2)};
+}
+inline void density_pair(DensitySums& s, const DensityPair& pair) {
+  const double W = pair.Wi.w;
+  const Vec3& d = pair.dx;
+  s.kernel_sum += W;
+  s.xx += d.x * d.x * W, s.xy += d.x * d.y * W, s.xz += d.x * d.z * W;
+  s.yy += d.y * d.y * W, s.yz += d.y * d.z * W, s.zz += d.z * d.z * W;
+}
+inline void density_sums_end(GizmoPart& p, const DensitySums& s) {
+  p.kernel_sum = s.kernel_sum;
+  p.E(0, 0) = s.xx, p.E(0, 1) = p.E(1, 0) = s.xy, p.E(0, 2) = p.E(2, 0) = s.xz;
+  p.E(1, 1) = s.yy, p.E(1, 2) = p.E(2, 1) = s.yz, p.E(2, 2) = s.zz;
+}
+
 // Primitives from Q and V (divide by V, not rho), with the rescue.
 inline void primitives_from_conserved(GizmoPart& p) {
   double rho = p.volume > 0 ? p.m / p.volume : 0.0;
@@ -265,47 +291,65 @@ inline bool reduce_w_corr(GizmoPart& p) {
 
 // ---- gradient loop (gather) ------------------------------------------------------------------
 // The sums live in a local object, not in the particle: a store into pi could alias pj's fields,
-// so sums kept in pi would go through memory at every neighbour.
+// so sums kept in pi would go through memory at every neighbour. They are held per component in
+// rows of gradient_lanes (the primitives in lanes 0-4, the rest padding), so that a neighbour's
+// terms are a few SIMD operations instead of 26 scalar chains (one of them spilled to the stack:
+// perf, Gresho 32^3 MFM, bench/issue19_results.md session 15). Lane q does what the scalar sum of
+// primitive q did, in the same order (the same bits).
+constexpr int gradient_lanes = 8;
+using GradientLanes = double __attribute__((vector_size(gradient_lanes * sizeof(double))));
 struct GradientSums {
-  std::array<Vec3, n_primitives> gradient{};
-  std::array<double, n_primitives> phi_min, phi_max;
+  GradientLanes gx{}, gy{}, gz{}, phi_min, phi_max;
+  GradientLanes phi_i{};  // i's primitives
   double r_max = 0;
 };
 
 inline GradientSums gradient_begin(GizmoPart& p) {
   p.v_sig = 0;  // v_max is reset in prepare-gradient
   GradientSums s;
-  s.phi_min.fill(std::numeric_limits<double>::infinity());
-  s.phi_max.fill(-std::numeric_limits<double>::infinity());
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  s.phi_min = GradientLanes{} + inf, s.phi_max = GradientLanes{} - inf;
+  for (int q = 0; q < n_primitives; ++q) s.phi_i[q] = primitive(p, q);
   return s;
 }
 
-// What the gradient loop reads of a neighbour: its primitives, packed (one cache line instead
-// of two scattered over the particle).
-struct GradientSource {
-  std::array<double, n_primitives> phi;
+// What the gradient loop reads of a neighbour: its primitives, packed into one cache line
+// (instead of two scattered over the particle), padded to the sums' lanes.
+struct alignas(64) GradientSource {
+  double phi[gradient_lanes];
 };
-inline GradientSource gradient_source(const GizmoPart& p) { return {{p.rho, p.w.x, p.w.y, p.w.z, p.P}}; }
+static_assert(sizeof(GradientSource) == sizeof(GradientLanes));
+inline GradientSource gradient_source(const GizmoPart& p) { return {{p.rho, p.w.x, p.w.y, p.w.z, p.P, 0, 0, 0}}; }
 
 // Well-behaved: sum (phi_j - phi_i)(x_j - x_i) W_i (B applied at the end); otherwise the SPH
-// fallback sum (phi_j - phi_i) grad_i W_i (V applied at the end).
+// fallback sum (phi_j - phi_i) grad_i W_i (V applied at the end). Each lane's operations are
+// those of the scalar sums (a fused multiply-add where GCC contracts one), so the same bits.
 inline void gradient_pair(GradientSums& s, const GizmoPart& pi, const GradientSource& pj, const DensityPair& pair) {
   const bool matrix = well_behaved(pi);
   const Vec3 weight = matrix ? (-pair.Wi.w) * pair.dx : (pair.r > 0 ? pair.Wi.dw_dr / pair.r : 0.0) * pair.dx;
-  for (int k = 0; k < n_primitives; ++k) {
-    const double phi_j = pj.phi[k];
-    s.gradient[k] += (phi_j - primitive(pi, k)) * weight;
-    s.phi_min[k] = std::min(s.phi_min[k], phi_j);
-    s.phi_max[k] = std::max(s.phi_max[k], phi_j);
-  }
+  GradientLanes phi_j;
+  std::memcpy(&phi_j, pj.phi, sizeof phi_j);
+  const GradientLanes d = phi_j - s.phi_i;
+  s.gx += d * weight.x;
+  s.gy += d * weight.y;
+  s.gz += d * weight.z;
+  s.phi_min = phi_j < s.phi_min ? phi_j : s.phi_min;  // std::min(phi_min, phi_j), lane by lane
+  s.phi_max = s.phi_max < phi_j ? phi_j : s.phi_max;  // std::max(phi_max, phi_j)
   s.r_max = std::max(s.r_max, pair.r);
 }
 
+// B g with the multiply-adds GCC 12 formed in scalar code when the sums were Vec3s (the lanes would
+// let it group them otherwise): (B_a1 g_y + B_a0 g_x) + B_a2 g_z, the first product rounded.
 inline void gradient_finish(GizmoPart& p, const GradientSums& s) {
   const bool matrix = well_behaved(p);
-  for (int k = 0; k < n_primitives; ++k) p.gradient[k] = matrix ? p.B * s.gradient[k] : p.volume * s.gradient[k];
-  p.phi_min = s.phi_min;
-  p.phi_max = s.phi_max;
+  const auto& B = p.B;
+  auto row = [&](int a, int k) { return madd(B(a, 2), s.gz[k], madd(B(a, 0), s.gx[k], B(a, 1) * s.gy[k])); };
+  for (int k = 0; k < n_primitives; ++k) {
+    const Vec3 gradient{s.gx[k], s.gy[k], s.gz[k]};
+    p.gradient[k] = matrix ? Vec3{row(0, k), row(1, k), row(2, k)} : p.volume * gradient;
+    p.phi_min[k] = s.phi_min[k];
+    p.phi_max[k] = s.phi_max[k];
+  }
   p.r_max = s.r_max;
 }
 

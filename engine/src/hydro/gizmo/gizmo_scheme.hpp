@@ -53,6 +53,11 @@ struct GizmoScheme {
   static void density_reset(Part& p) { gizmo::density_reset(p); }
   static void density_self(Part& p, double w0, double) { gizmo::density_self(p, w0); }
   static void density_pair(Part& pi, const Part&, const DensityPair& pair) { gizmo::density_pair(pi, pair); }
+  // The pair sums in locals (DensityLoop::accumulate_density; density_pair above is the same sum).
+  using DensitySums = gizmo::DensitySums;
+  static DensitySums density_sums_begin(const Part& p) { return gizmo::density_sums_begin(p); }
+  static void density_pair(DensitySums& s, const DensityPair& pair) { gizmo::density_pair(s, pair); }
+  static void density_sums_end(Part& p, const DensitySums& s) { gizmo::density_sums_end(p, s); }
   static void density_finish(Part& p, const DensityContext&) { gizmo::density_finish(p); }
   static double smoothing_length_correction(const Part& p) { return p.w_corr; }
   static bool reduce_w_corr(Part& p) { return gizmo::reduce_w_corr(p); }
