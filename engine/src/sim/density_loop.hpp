@@ -119,12 +119,32 @@ class DensityLoop {
     gradient_sources_.resize(parts.size());
     const auto& leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
+    // The sources of the active particles' kept neighbours: every particle's when a quarter or more
+    // are active, else only those marked from the kept lists (filling all N took a notable share
+    // of steps with few active particles: bench/issue19_results.md, session 15).
+    const bool all = 4 * stepper.active_count() >= parts.size();
+    const auto& active = stepper.active();
+    const auto n = static_cast<std::int64_t>(parts.size()), active_n = static_cast<std::int64_t>(active.size());
+    if (!all) needed_.assign(parts.size(), 0);
 #pragma omp parallel
     {
-#pragma omp for schedule(static)
-      for (std::size_t j = 0; j < parts.size(); ++j) gradient_sources_[j] = S::gradient_source(parts[j]);
       GatherColumns columns;
       std::vector<std::uint32_t> kept;
+      if (all) {
+#pragma omp for schedule(static)
+        for (std::int64_t j = 0; j < n; ++j) gradient_sources_[j] = S::gradient_source(parts[j]);
+      } else {
+#pragma omp for schedule(dynamic, 16)
+        for (std::int64_t a = 0; a < active_n; ++a) {
+          const auto* neighbours = kept_.decode(active[a], kept);
+          for (std::size_t k = 0; k < kept.size(); ++k)
+            std::atomic_ref<std::uint8_t>(needed_[neighbours[k]]).store(1, std::memory_order_relaxed);
+        }
+        // (implicit barrier: every needed source is marked)
+#pragma omp for schedule(static)
+        for (std::int64_t j = 0; j < n; ++j)
+          if (needed_[j]) gradient_sources_[j] = S::gradient_source(parts[j]);
+      }
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < leaves.size(); ++l) {
         const TreeNode& node = nodes[leaves[l]];
@@ -185,6 +205,7 @@ class DensityLoop {
 
   KeptNeighbours kept_;                                // from the density loop, for the gradient loop
   std::vector<GradientSourceOf<S>> gradient_sources_;  // per particle: filled as the gradient loop starts
+  std::vector<std::uint8_t> needed_;                   // per particle: a kept neighbour of an active one
 };
 
 }  // namespace arena

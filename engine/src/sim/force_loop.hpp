@@ -18,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <utility>
@@ -248,12 +249,10 @@ class ForceLoop {
     const auto& active_leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
     const std::size_t leaves = active_leaves.size();
-    force_sources_.resize(parts.size());
+    fill_symmetric_sources(parts, search, stepper);
     std::uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
     {
-#pragma omp for schedule(static)
-      for (std::size_t j = 0; j < parts.size(); ++j) force_sources_[j] = S::force_source(parts[j]);
       std::vector<LeafHit> hits;
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t b = 0; b < blocks; ++b) {
@@ -293,6 +292,44 @@ class ForceLoop {
     return pairs;
   }
 
+  // The sources of every particle a symmetric pair can read: all of them while the lists are in
+  // use (a quarter or more of the particles active), else those of the leaves that the active
+  // leaves' symmetric walks hit (the walks for_block_particles makes again), since partners lie
+  // in those leaves. GIZMO drifts every particle every step, and filling the 320-byte sources of
+  // all N took 9 % of a Sedov 32^3 MFM run with ~3 % of the particles active
+  // (bench/issue19_results.md, session 15).
+  void fill_symmetric_sources(const std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper) {
+    force_sources_.resize(parts.size());
+    if (search.lists_in_use()) {
+      const auto n = static_cast<std::int64_t>(parts.size());
+#pragma omp parallel for schedule(static)
+      for (std::int64_t j = 0; j < n; ++j) force_sources_[j] = S::force_source(parts[j]);
+      return;
+    }
+    const auto& active_leaves = stepper.active_leaves();
+    const auto& nodes = search.tree().nodes();
+    const auto& all_leaves = search.tree().leaves();
+    reached_.assign(nodes.size(), 0);
+    const auto active = static_cast<std::int64_t>(active_leaves.size());
+    const auto leaves = static_cast<std::int64_t>(all_leaves.size());
+#pragma omp parallel
+    {
+      std::vector<LeafHit> hits;
+#pragma omp for schedule(dynamic, 4)
+      for (std::int64_t l = 0; l < active; ++l) {
+        search.walk_leaf(nodes[active_leaves[l]], parts, stepper.now(), WalkKind::symmetric, 1.0, hits);
+        for (const auto& hit : hits)
+          std::atomic_ref<std::uint8_t>(reached_[search.leaf_of(hit.begin)]).store(1, std::memory_order_relaxed);
+      }
+      // (implicit barrier: every reached leaf is marked)
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < leaves; ++k)
+        if (reached_[all_leaves[k]])
+          for (auto j = nodes[all_leaves[k]].begin; j < nodes[all_leaves[k]].end; ++j)
+            force_sources_[j] = S::force_source(parts[j]);
+    }
+  }
+
   template <class Share>
   std::uint64_t symmetric_particle(std::vector<Part>& parts, const Search& search, IntegerTime now,
                                    const typename S::Params& params, std::uint32_t i, const std::vector<LeafHit>& hits,
@@ -328,6 +365,7 @@ class ForceLoop {
   typename SharesOf<S>::type shares_;            // per work block, the shares its pairs left for partners
   std::vector<std::int32_t> share_leaves_;       // the active leaves and tree the shares' pages
   std::uint64_t share_builds_ = 0;               // were touched for
+  std::vector<std::uint8_t> reached_;            // per node: a leaf some active leaf's walk hits (symmetric)
 };
 
 }  // namespace arena
