@@ -111,9 +111,11 @@ class NeighbourSearch {
       supports_[i] = K::gamma * p.h;
       if (before_force_loop) partners_[i] = {arena::end_of_step(p), 1.0 / p.h, p.time_bin};
     };
-    if (all_current_) {
-      for (std::size_t i = 0; i < parts.size(); ++i) refit_particle(i);
-      tree_.refit(positions_, supports_);
+    if (all_current_) {  // (in parallel: GIZMO refits every particle twice a step)
+      const auto n = static_cast<std::int64_t>(parts.size());
+#pragma omp parallel for schedule(static)
+      for (std::int64_t i = 0; i < n; ++i) refit_particle(static_cast<std::size_t>(i));
+      tree_.refit_leaves(tree_.leaves(), positions_, supports_);  // the same boxes as tree_.refit
       return;
     }
     const auto n = static_cast<std::int64_t>(current_leaves_.size());
