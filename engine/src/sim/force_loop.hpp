@@ -170,17 +170,20 @@ class ForceLoop {
   }
 
   // The shares' arrays, one per work block, sized for the particles; their touched pages go when
-  // the active leaves or the tree change. Returns the number of blocks.
-  std::size_t prepare_shares(std::size_t particles, const Search& search, const Stepper<S, K>& stepper) {
+  // the tree is built again. Returns the number of blocks.
+  std::size_t prepare_shares(std::size_t particles, const Search& search) {
     const std::size_t blocks = std::max<std::size_t>(8, static_cast<std::size_t>(omp_get_max_threads()));
     if (shares_.size() != blocks || shares_[0].size() != particles) {
       shares_.clear();
       for (std::size_t b = 0; b < blocks; ++b) shares_.emplace_back(particles);
     }
-    // Other blocks or another tree order, other pages: the pages touched so far go (all zero now).
-    if (stepper.active_leaves() != share_leaves_ || search.builds() != share_builds_) {
+    // Another tree order, other pages: the pages touched so far go (all zero now: the receiving
+    // loops reset what they read). Not when only the active leaves change, which is every step of
+    // a run with few active particles: refaulting the pages each step took a third of a Sedov
+    // 32^3 MFM run's wall (bench/issue19_results.md, session 15); its peak memory was unchanged.
+    if (search.builds() != share_builds_) {
       for (auto& block : shares_) block.release_pages();
-      share_leaves_ = stepper.active_leaves(), share_builds_ = search.builds();
+      share_builds_ = search.builds();
     }
     return blocks;
   }
@@ -206,7 +209,7 @@ class ForceLoop {
   // block's share, in block order (S::receive_inactive resets what it takes).
   std::uint64_t run_gather_in_blocks(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
                                      const typename S::Params& params) {
-    const std::size_t blocks = prepare_shares(parts.size(), search, stepper);
+    const std::size_t blocks = prepare_shares(parts.size(), search);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks);
     std::uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
@@ -240,7 +243,7 @@ class ForceLoop {
 
   std::uint64_t run_symmetric(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
                               const typename S::Params& params) {
-    const std::size_t blocks = prepare_shares(parts.size(), search, stepper);
+    const std::size_t blocks = prepare_shares(parts.size(), search);
     // The particle-index range each block's shares reach, so that a particle skips the others
     // (idle_reach: the inactive partners' shares, when the scheme gives them one).
     std::vector<std::pair<std::uint32_t, std::uint32_t>> reach(blocks), idle_reach(blocks);
@@ -363,8 +366,7 @@ class ForceLoop {
 
   std::vector<ForceSourceOf<S>> force_sources_;  // per particle: filled as the loop starts (with_sources, symmetric)
   typename SharesOf<S>::type shares_;            // per work block, the shares its pairs left for partners
-  std::vector<std::int32_t> share_leaves_;       // the active leaves and tree the shares' pages
-  std::uint64_t share_builds_ = 0;               // were touched for
+  std::uint64_t share_builds_ = 0;               // the tree build the shares' pages were touched for
   std::vector<std::uint8_t> reached_;            // per node: a leaf some active leaf's walk hits (symmetric)
 };
 
