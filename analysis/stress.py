@@ -27,9 +27,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from toolbox.atomic import write_json
+from toolbox.cli import read_yaml
 from analysis.snapshot import GAMMA, Snapshot, load_run_summary, load_snapshot
 
 OUTCOMES = ("ran", "wrong answer", "failed check", "timeout")
@@ -37,10 +37,7 @@ OUTCOMES = ("ran", "wrong answer", "failed check", "timeout")
 
 def load_scene(path: str | Path) -> dict[str, Any]:
     """A stress scene file; the scene name defaults to the file's stem."""
-    try:
-        scene = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
-    except yaml.YAMLError as err:
-        raise ValueError(f"{path}: not YAML: {' '.join(str(err).split())}") from None
+    scene = read_yaml(path) or {}
     if not isinstance(scene, dict):
         raise ValueError(f"{path}: must be a mapping of keys")
     scene.setdefault("scene", Path(path).stem)

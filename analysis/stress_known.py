@@ -19,9 +19,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from analysis.stress import OUTCOMES
+from toolbox.cli import read_yaml
 
 FIELDS = {"schemes": list, "kernels": list, "outcome": str, "mechanism": str, "published": str, "see": str}
 REQUIRED = ("schemes", "outcome", "mechanism", "published")
@@ -30,10 +29,7 @@ Known = dict[str, list[dict[str, Any]]]
 
 def load_known(path: str | Path) -> Known:
     """The checked file; a malformed entry raises ValueError naming the file and the field."""
-    try:
-        known = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
-    except yaml.YAMLError as err:
-        raise ValueError(f"{path}: not YAML: {' '.join(str(err).split())}") from None
+    known = read_yaml(path) or {}
     if not isinstance(known, dict):
         raise ValueError(f"{path}: must map scene names to lists of entries")
     for scene, entries in known.items():

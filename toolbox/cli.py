@@ -6,7 +6,10 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from typing import NoReturn
+from pathlib import Path
+from typing import Any, NoReturn
+
+import yaml
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -48,3 +51,11 @@ def positive_float(text: str) -> float:
 def non_negative_float(text: str) -> float:
     """A finite number >= 0 (argparse type)."""
     return _finite_float(text, above_zero=False)
+
+
+def read_yaml(path: str | Path) -> Any:
+    """A YAML file's content; a file that is not YAML raises ValueError in one line naming it."""
+    try:
+        return yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except yaml.YAMLError as err:
+        raise ValueError(f"{path}: not YAML: {' '.join(str(err).split())}") from None
