@@ -229,15 +229,9 @@ inline void density_reset(GizmoPart& p) {
   p.E = {};
 }
 inline void density_self(GizmoPart& p, double w0) { p.kernel_sum += w0; }
-// E_i = sum_j (x_j - x_i)(x_j - x_i)^T W_i, self excluded; dx = x_i - x_j gives the same product.
-inline void density_pair(GizmoPart& pi, const DensityPair& pair) {
-  const double W = pair.Wi.w;
-  pi.kernel_sum += W;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) pi.E(a, b) += pair.dx[a] * pair.dx[b] * W;
-}
 
-// The same sums held in locals over a particle's neighbours (DensityLoop::accumulate_density): kept
+// E_i = sum_j (x_j - x_i)(x_j - x_i)^T W_i, self excluded; dx = x_i - x_j gives the same product.
+// The sums are held in locals over a particle's neighbours (DensityLoop::accumulate_density): kept
 // in pi they went through memory at every neighbour (a store into pi could alias the neighbour
 // list), ten stores per pair that bounded the loop (perf, Gresho 32^3 MFM: bench/issue19_results.md
 // session 15). E is symmetric term by term (x_a x_b = x_b x_a), so its upper triangle is summed and
@@ -259,6 +253,12 @@ inline void density_sums_end(GizmoPart& p, const DensitySums& s) {
   p.kernel_sum = s.kernel_sum;
   p.E(0, 0) = s.xx, p.E(0, 1) = p.E(1, 0) = s.xy, p.E(0, 2) = p.E(2, 0) = s.xz;
   p.E(1, 1) = s.yy, p.E(1, 2) = p.E(2, 1) = s.yz, p.E(2, 2) = s.zz;
+}
+// One pair into the particle itself (the scheme interface's form, for single pairs).
+inline void density_pair(GizmoPart& pi, const DensityPair& pair) {
+  DensitySums s = density_sums_begin(pi);
+  density_pair(s, pair);
+  density_sums_end(pi, s);
 }
 
 // Primitives from Q and V (divide by V, not rho), with the rescue.
