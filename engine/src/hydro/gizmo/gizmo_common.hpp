@@ -103,11 +103,11 @@ struct GizmoPart : PartCore {
   Vec3 w;
   double P = 0;
   double c = 0;
-  // Geometry from the density loop.
+  // Geometry from the density loop. B holds the sums of E_i while the loop adds them up and E_i^-1
+  // once density_finish has inverted it: E itself is not kept (72 bytes per particle less).
   double volume = 0;
   double kernel_sum = 0;  // V^-1 accumulator
-  Mat3 E;                 // E_i accumulator
-  Mat3 B;                 // E_i^-1
+  Mat3 B;
   double condition = 0;
   double w_corr = 1;
   // Gradients of the primitives and the cell-limiter data.
@@ -226,7 +226,7 @@ inline void update_sound_speed(GizmoPart& p) { p.c = sound_speed(p.rho, p.P, hyd
 // ---- density loop (gather) -------------------------------------------------------------------
 inline void density_reset(GizmoPart& p) {
   p.kernel_sum = 0;
-  p.E = {};
+  p.B = {};  // E_i's sums until density_finish
 }
 inline void density_self(GizmoPart& p, double w0) { p.kernel_sum += w0; }
 
@@ -240,7 +240,7 @@ struct DensitySums {
   double kernel_sum, xx, xy, xz, yy, yz, zz;
 };
 inline DensitySums density_sums_begin(const GizmoPart& p) {
-  return {p.kernel_sum, p.E(0, 0), p.E(0, 1), p.E(0, 2), p.E(1, 1), p.E(1, 2), p.E(2, 2)};
+  return {p.kernel_sum, p.B(0, 0), p.B(0, 1), p.B(0, 2), p.B(1, 1), p.B(1, 2), p.B(2, 2)};
 }
 inline void density_pair(DensitySums& s, const DensityPair& pair) {
   const double W = pair.Wi.w;
@@ -251,8 +251,8 @@ inline void density_pair(DensitySums& s, const DensityPair& pair) {
 }
 inline void density_sums_end(GizmoPart& p, const DensitySums& s) {
   p.kernel_sum = s.kernel_sum;
-  p.E(0, 0) = s.xx, p.E(0, 1) = p.E(1, 0) = s.xy, p.E(0, 2) = p.E(2, 0) = s.xz;
-  p.E(1, 1) = s.yy, p.E(1, 2) = p.E(2, 1) = s.yz, p.E(2, 2) = s.zz;
+  p.B(0, 0) = s.xx, p.B(0, 1) = p.B(1, 0) = s.xy, p.B(0, 2) = p.B(2, 0) = s.xz;
+  p.B(1, 1) = s.yy, p.B(1, 2) = p.B(2, 1) = s.yz, p.B(2, 2) = s.zz;
 }
 // One pair into the particle itself (the scheme interface's form, for single pairs).
 inline void density_pair(GizmoPart& pi, const DensityPair& pair) {
@@ -275,7 +275,8 @@ inline void primitives_from_conserved(GizmoPart& p) {
 
 inline void density_finish(GizmoPart& p) {
   p.volume = p.kernel_sum > 0 ? 1.0 / p.kernel_sum : 0.0;
-  p.condition = invert_with_condition(p.E, p.B);
+  const Mat3 E = p.B;
+  p.condition = invert_with_condition(E, p.B);
   primitives_from_conserved(p);
 }
 
