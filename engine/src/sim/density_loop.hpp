@@ -116,16 +116,16 @@ class DensityLoop {
   void gradient(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
                 RunSummary& summary) requires S::has_gradient_loop {
     const auto start = omp_get_wtime();
-    gradient_sources_.resize(parts.size());
     const auto& leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
-    // The sources of the active particles' kept neighbours: every particle's when a quarter or more
-    // are active, else only those marked from the kept lists (filling all N took a notable share
-    // of steps with few active particles: bench/issue19_results.md, session 15).
+    // With a quarter or more of the particles active, every particle's source is packed first
+    // (each is read by ~60 active neighbours); with fewer, the pairs read the neighbour's source
+    // straight from its particle: marking the needed sources first decoded every kept list twice
+    // and scanned all N each step (Sedov 32^3 anarchy-pu: gradient 0.30 s at 71dbd38, 0.46 s with
+    // the marking; bench/issue19_results.md, session 16). The same values either way.
     const bool all = 4 * stepper.active_count() >= parts.size();
-    const auto& active = stepper.active();
-    const auto n = static_cast<std::int64_t>(parts.size()), active_n = static_cast<std::int64_t>(active.size());
-    if (!all) needed_.assign(parts.size(), 0);
+    if (all) gradient_sources_.resize(parts.size());
+    const auto n = static_cast<std::int64_t>(parts.size());
 #pragma omp parallel
     {
       GatherColumns columns;
@@ -133,17 +133,6 @@ class DensityLoop {
       if (all) {
 #pragma omp for schedule(static)
         for (std::int64_t j = 0; j < n; ++j) gradient_sources_[j] = S::gradient_source(parts[j]);
-      } else {
-#pragma omp for schedule(dynamic, 16)
-        for (std::int64_t a = 0; a < active_n; ++a) {
-          const auto* neighbours = kept_.decode(active[a], kept);
-          for (std::size_t k = 0; k < kept.size(); ++k)
-            std::atomic_ref<std::uint8_t>(needed_[neighbours[k]]).store(1, std::memory_order_relaxed);
-        }
-        // (implicit barrier: every needed source is marked)
-#pragma omp for schedule(static)
-        for (std::int64_t j = 0; j < n; ++j)
-          if (needed_[j]) gradient_sources_[j] = S::gradient_source(parts[j]);
       }
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t l = 0; l < leaves.size(); ++l) {
@@ -158,8 +147,12 @@ class DensityLoop {
           for (std::uint32_t first = 0; first < count; first += GatherColumns::capacity) {
             const int m = static_cast<int>(std::min<std::uint32_t>(GatherColumns::capacity, count - first));
             columns.fill<K>(search.box(), search.positions(), search.position(i), neighbours + first, m, h_inv);
-            for (int k = 0; k < m; ++k)
-              S::gradient_pair(sums, pi, gradient_sources_[neighbours[first + k]], columns.pair(k));
+            if (all)
+              for (int k = 0; k < m; ++k)
+                S::gradient_pair(sums, pi, gradient_sources_[neighbours[first + k]], columns.pair(k));
+            else
+              for (int k = 0; k < m; ++k)
+                S::gradient_pair(sums, pi, S::gradient_source(parts[neighbours[first + k]]), columns.pair(k));
           }
           S::gradient_finish(pi, sums);
         }
@@ -204,8 +197,7 @@ class DensityLoop {
   }
 
   KeptNeighbours kept_;                                // from the density loop, for the gradient loop
-  std::vector<GradientSourceOf<S>> gradient_sources_;  // per particle: filled as the gradient loop starts
-  std::vector<std::uint8_t> needed_;                   // per particle: a kept neighbour of an active one
+  std::vector<GradientSourceOf<S>> gradient_sources_;  // per particle: filled as the gradient loop starts (many active)
 };
 
 }  // namespace arena
