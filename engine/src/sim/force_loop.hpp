@@ -181,8 +181,12 @@ class ForceLoop {
     // loops reset what they read). Not when only the active leaves change, which is every step of
     // a run with few active particles: refaulting the pages each step took a third of a Sedov
     // 32^3 MFM run's wall (bench/issue19_results.md, session 15); its peak memory was unchanged.
+    // ANARCHY-PU's one double per particle and block (64 B per particle at most, none where no
+    // partner is inactive, as in Sod) stays resident: refaulting it after every tree build took
+    // about half the page faults of a Sedov 32^3 run (bench/issue19_results.md, session 16).
     if (search.builds() != share_builds_) {
-      for (auto& block : shares_) block.release_pages();
+      if constexpr (symmetric)
+        for (auto& block : shares_) block.release_pages();
       share_builds_ = search.builds();
     }
     return blocks;
