@@ -5,17 +5,18 @@
 # steps, tree rebuilds, particle updates per wall second, peak RSS per particle and the row's L1
 # (analysis score: Sedov density, Sod/Gresho as in the study).
 #   bash bench/rows.sh [row ...]        rows: sedov32-du sedov32-apu sedov32-mfm sedov64-du
-#                                              sod16-du sod16-apu gresho32-du gresho32-apu
+#                                              sod16-du sod16-apu gresho32-du gresho32-apu (and -mfm, -mfv of any test)
 #   ARENA=path/to/arena   binary to time (default build/bin/arena); THREADS=2
 #   WORK=dir              keeps the ICs (made once, reused: old/new binaries see the same files)
 #   T_SCALE=0.2           shortens every row's end time (profiling); L1 is then not the table's
 #   WRAP="valgrind --tool=callgrind --callgrind-out-file=..."  prefix of the engine command
+#   ARGS="--set TimeIntegration.lazy_drift=false"  extra arguments of the engine command
 # Old/new comparisons: run the rows alternately with two ARENA binaries on the same WORK
 # (bench/compare.sh does it, three rounds, medians).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 arena=${ARENA:-$top/build/bin/arena}
-THREADS=${THREADS:-2}; T_SCALE=${T_SCALE:-1}; WRAP=${WRAP:-}
+THREADS=${THREADS:-2}; T_SCALE=${T_SCALE:-1}; WRAP=${WRAP:-}; ARGS=${ARGS:-}
 work=${WORK:-$(mktemp -d /tmp/arena-rows-XXXX)}
 mkdir -p "$work"
 PY=/usr/bin/python3
@@ -33,7 +34,7 @@ grid() {  # grid N -> path of a jittered lattice, made once
 ic() {
   local row=$1 test=${1%%[0-9]*} rest=${1#*[a-z]} n scheme
   n=${row//[^0-9-]/}; n=${n%%-*}
-  case ${row##*-} in du) scheme=du ;; apu) scheme=anarchy-pu ;; mfm) scheme=gizmo-mfm ;; *) echo "unknown row $row" >&2; exit 1 ;; esac
+  case ${row##*-} in du) scheme=du ;; apu) scheme=anarchy-pu ;; mfm) scheme=gizmo-mfm ;; mfv) scheme=gizmo-mfv ;; *) echo "unknown row $row" >&2; exit 1 ;; esac
   local yml="$work/$row.yml"
   if [ ! -f "$yml" ]; then
     case $test in
@@ -64,7 +65,7 @@ PY
     yml="$work/${row}_short.yml"
   fi
   rm -rf "$work/out_$row"
-  /usr/bin/time -f "%U %S" -o "$work/cpu_$row" $WRAP "$arena" run "$yml" --threads "$THREADS" --quiet
+  /usr/bin/time -f "%U %S" -o "$work/cpu_$row" $WRAP "$arena" run "$yml" --threads "$THREADS" --quiet $ARGS
   out="$work/out_$row"
   snap=$(ls "$out"/*_0*.hdf5 | sort | tail -1)
   $PY -m analysis score --test "$test" --snapshot "$snap" --summary "$out/run_summary.json" --out "$out/score.json" >/dev/null 2>&1 || true

@@ -684,6 +684,135 @@ TYPED_TEST(GizmoRun, NeighbourListScaleDoesNotChangeResults) {
   }
 }
 
+// ---- the lazy drift (docs/physics.md 2.5 "Drift", 3.7) ----------------------------------------------
+// A cold rarefied lattice (spacing 1/16) around a hot blob twice as dense (spacing 1/32, r < 0.12):
+// the blob's particles take short steps, the cold gas long ones, and a cold particle's support is
+// twice a hot one's, so cold partners reach hot particles by their own H from beyond the hot
+// particles' gather (what the symmetric flux loop's pairs need drifted).
+InitialConditions hot_dense_blob() {
+  const auto outer = test::lattice(16, 1.0, 1e-4, 0.05, 3), inner = test::lattice(32, 8.0, 10.0, 0.05, 5);
+  const Vec3 centre{0.5, 0.5, 0.5};
+  InitialConditions ic;
+  ic.box = outer.box;
+  auto take = [&](const InitialConditions& from, bool inside) {
+    for (std::size_t i = 0; i < from.x.size(); ++i)
+      if ((norm(from.x[i] - centre) < 0.12) == inside) {
+        ic.x.push_back(from.x[i]), ic.v.push_back(from.v[i]), ic.m.push_back(from.m[i]);
+        ic.h.push_back(from.h[i]), ic.u.push_back(from.u[i]), ic.id.push_back(ic.id.size() + 1);
+      }
+  };
+  take(outer, false), take(inner, true);
+  return ic;
+}
+
+// One drift over several steps with the last step's interval is the drifts of each step in turn
+// (P from E over the last interval, SWIFT@2019): x, rho, w and v add up in dt, P is the last
+// drift's, h's exp factor of dh/dt dt / h differs at second order (the eager drifts' h moves in
+// between, as SPH's). The path-dependent options say so.
+TYPED_TEST(GizmoRun, OneDriftOverSeveralStepsIsTheDriftsOfEachStep) {
+  using S = TypeParam;
+  GizmoPart start;
+  start.m = 1e-3, start.volume = 1e-3, start.rho = 1.0, start.P = 0.4, start.energy = 1e-3;
+  start.h = 0.1, start.dh_dt = 0.01, start.dm_dt = 1e-4, start.dE_dt = -2e-4;
+  start.dp_dt = {1e-4, 0, -2e-4};
+  start.w = start.v = start.v_full = Vec3{0.1, -0.2, 0.3};
+  start.a_grav = {0.5, -1.0, 2.0};
+  const std::array<double, 3> steps = {0.004, 0.002, 0.001};
+  GizmoPart eager = start, lazy = start;
+  for (const double dt : steps) S::drift(eager, dt);
+  S::drift(lazy, steps[0] + steps[1] + steps[2], steps[2]);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(lazy.w[c], eager.w[c], 1e-15) << c;
+    EXPECT_NEAR(lazy.v[c], eager.v[c], 1e-15) << c;
+  }
+  EXPECT_NEAR(lazy.rho, eager.rho, 1e-15);
+  EXPECT_NEAR(lazy.P, eager.P, 1e-15 * eager.P);
+  EXPECT_NEAR(lazy.h, eager.h, 1e-6 * eager.h);  // second order: (dh/dt)^2 dt_1 dt_2 / h
+  EXPECT_NEAR(lazy.c, eager.c, 1e-14 * eager.c);
+  GizmoPart same = start;
+  S::drift(same, steps[0]);
+  GizmoPart twice = start;
+  S::drift(twice, steps[0], steps[0]);
+  EXPECT_EQ(same.P, twice.P);  // drifting every step: the interval is the drift's own
+  EXPECT_EQ(same.w.x, twice.w.x);
+
+  Params params;
+  EXPECT_TRUE(S::drift_is_additive(params));
+  params.gravity_drift_2019 = true;
+  EXPECT_EQ(S::drift_is_additive(params), !S::has_mass_flux);  // MFM ignores the option
+  params.gravity_drift_2019 = false;
+  params.conservative_flux_exchange = true;
+  EXPECT_FALSE(S::drift_is_additive(params));
+}
+
+// The lazy drift drifts the leaves the active particles reach (their gather, and the stale
+// partners whose own grown H reaches them: the symmetric flux loop's pairs) once over several
+// steps; drifting every particle every step must give the same run: the same steps, updates and
+// flux pairs (a partner left stale would be skipped: fewer pairs), the same states to rounding.
+TYPED_TEST(GizmoRun, LazyDriftAgreesWithDriftingEveryStep) {
+  using S = TypeParam;
+  const auto ic = hot_dense_blob();
+  struct Run {
+    std::vector<GizmoPart> parts;
+    RunSummary summary;
+  };
+  std::vector<Run> runs;
+  for (bool lazy : {true, false}) {
+    auto config = test::config_for("gizmo_lazy_drift", 0.03, 1.0);  // cold gas on long steps
+    config.lazy_drift = lazy;
+    Simulation<S, Wendland> sim(config, Params{}, ic, {});
+    sim.initialise();
+    if (lazy) {
+      // The scene has what it is for: pairs of a particle on the smallest bin and one on a
+      // longer bin beyond the first one's grown gather but within the second one's own H.
+      int smallest = max_time_bin;
+      for (const auto& p : sim.particles()) smallest = std::min<int>(smallest, p.time_bin);
+      const double reach = NeighbourSearch<GizmoPart, Wendland>::search_margin * std::exp(1.1 * std::log(1.4) / 3);
+      int reached_by_own_h = 0;
+      for (const auto& pi : sim.particles())
+        if (pi.time_bin == smallest)
+          for (const auto& pj : sim.particles()) {
+            const double r = norm(ic.box.nearest(pj.x - pi.x));
+            reached_by_own_h += pj.time_bin > smallest + 1 && r > reach * Wendland::gamma * pi.h &&
+                                r < Wendland::gamma * pj.h;
+          }
+      EXPECT_GT(reached_by_own_h, 100);
+    }
+    while (!sim.finished()) sim.step();
+    auto parts = sim.particles();
+    std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    runs.push_back({std::move(parts), sim.summary()});
+  }
+  const auto &lazy_run = runs[0], &eager_run = runs[1];
+  ASSERT_EQ(lazy_run.summary.steps, eager_run.summary.steps);
+  ASSERT_EQ(lazy_run.summary.particle_updates, eager_run.summary.particle_updates);
+  EXPECT_EQ(lazy_run.summary.force_pairs, eager_run.summary.force_pairs);
+  // Few particles active per step on average: the scene exercises stale leaves.
+  EXPECT_LT(lazy_run.summary.particle_updates, lazy_run.summary.steps * ic.x.size() / 4);
+  double v_scale = 0;
+  for (const auto& p : eager_run.parts) v_scale = std::max(v_scale, norm(p.v));
+  ASSERT_GT(v_scale, 0.5) << "the blast must have moved the gas";
+  double worst_v = 0, worst_rho = 0, worst_h = 0;
+  for (std::size_t i = 0; i < eager_run.parts.size(); ++i) {
+    const auto &lazy = lazy_run.parts[i], &eager = eager_run.parts[i];
+    ASSERT_EQ(lazy.time_bin, eager.time_bin) << "particle " << lazy.id;
+    ASSERT_LT(norm(ic.box.nearest(lazy.x - eager.x)), 1e-8) << "particle " << lazy.id;
+    worst_v = std::max(worst_v, norm(lazy.v - eager.v) / v_scale);
+    worst_rho = std::max(worst_rho, std::abs(lazy.rho - eager.rho) / eager.rho);
+    worst_h = std::max(worst_h, std::abs(lazy.h - eager.h) / eager.h);
+  }
+  std::cout << "[ info ] " << S::name << " lazy/eager: " << lazy_run.summary.steps << " steps, updates "
+            << lazy_run.summary.particle_updates << ", largest differences v " << worst_v << " rho " << worst_rho
+            << " h " << worst_h << "\n";
+  // Rounding only: the drifts group the same terms differently (measured at most 1e-12 of v, 4e-12
+  // of rho, 1e-13 of h here, MFM and MFV), grown over 128 steps of fluxes. 1e-8 leaves room for
+  // that growth, far below what a flux partner missed would do (its share of a particle's rates,
+  // ~1e-2) or an h solve ending one iteration apart (SPH's 1e-5, test_simulation.cpp: not met here).
+  EXPECT_LT(worst_v, 1e-8);
+  EXPECT_LT(worst_rho, 1e-8);
+  EXPECT_LT(worst_h, 1e-8);
+}
+
 TEST(GizmoMfmRun, MassesNeverChange) {
   const auto ic = test::stirred_box(10, 60.0);  // a hot spot: individual steps, shocks
   const auto parts = run<GizmoMfm>(ic, test::config_for("gizmo_mfm_mass", 0.02));

@@ -50,6 +50,21 @@ Scene collapse() {
           lattice_ball(12, 0.45, 0.05)};
 }
 
+// GIZMO-MFM on a hot spot without gravity: its lazy drift (docs/physics.md 3.7) keeps stale
+// leaves and the tick of the last drift (P's interval, 2.5) across the restart.
+Scene gizmo_blast() {
+  auto ic = lattice(10, 1.0, 1e-5, 0.01, 4);
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.015) ic.u[i] = 20.0;
+  return {"gizmo_blast",
+          "Scheme: {name: gizmo-mfm, kernel: wendland-c2}\n"
+          "TimeIntegration: {time_end: 0.02, dt_max: 0.01}\n"
+          "InitialConditions: {file_name: ic.hdf5, periodic: true}\n"
+          "Snapshots: {basename: snap, output_dir: out, output_list: [0.005, 0.01, 0.015]}\n"
+          "Statistics: {delta_time: 0.001}\n",
+          ic};
+}
+
 std::string prepare(const Scene& scene) {
   const auto dir = temporary_directory("restart-" + scene.name);
   write_ic(dir + "/ic.hdf5", {}, scene.ic);
@@ -157,8 +172,9 @@ TEST_P(Restart, TwoIdenticalRunsWriteIdenticalFiles) {
   EXPECT_GE(files, 4);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, Restart, ::testing::Values(&blast, &collapse),
-                         [](const auto& info) { return info.index == 0 ? "blast" : "collapse"; });
+INSTANTIATE_TEST_SUITE_P(Scenes, Restart, ::testing::Values(&blast, &collapse, &gizmo_blast), [](const auto& info) {
+  return std::string(info.index == 0 ? "blast" : info.index == 1 ? "collapse" : "gizmo_blast");
+});
 
 TEST(Restart, FallsBackToThePreviousFileAndRejectsAMissingOne) {
   const auto dir = prepare(blast());

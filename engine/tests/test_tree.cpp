@@ -1,13 +1,16 @@
 // Neighbour finding must give exactly the neighbour sets of a brute-force search
 // (SWIFT tests/test27cells.c), in periodic and open boxes, gather and symmetric; so must the
-// Verlet lists built from it, and keep doing so while their skin lasts.
+// Verlet lists built from it, and keep doing so while their skin lasts; and the lazy drift's
+// touched leaves must hold every partner of the active particles.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 #include <set>
 
+#include "hydro/sph_common.hpp"
 #include "neighbours/neighbour_lists.hpp"
+#include "neighbours/neighbour_search.hpp"
 #include "neighbours/permute.hpp"
 #include "neighbours/tree.hpp"
 
@@ -217,4 +220,61 @@ TEST(NeighbourLists, CoverEveryPartnerWhileTheSkinLasts) {
       ASSERT_TRUE(found.count(j)) << "particle " << i << " lost partner " << j;
   }
   EXPECT_GT(covered, 500u);  // most supports exceed 2D / 0.3
+}
+
+// The lazy drift (docs/physics.md 3.7) drifts only NeighbourSearch::touched_leaves: every leaf
+// holding a partner of an active particle, from the last fit's positions and supports, must be
+// among them: within 1.15 H_i of i (the density loop's first gather) or within H_j of i (the
+// symmetric force loop's partners, which GIZMO's flux loop evaluates), after every particle moved
+// up to its leaf's speed x the time since its fit and every support grew by h_growth. The clustered
+// cloud's supports spread over a factor of 10, so many partners reach an active particle only by
+// their own H.
+TEST(LazyDrift, TouchedLeavesHoldEveryPartnerOfTheActiveParticles) {
+  using K = kernels::WendlandC2;
+  for (const bool periodic : {true, false}) {
+    SCOPED_TRACE(periodic ? "periodic" : "open");
+    const Cloud c = random_cloud(periodic, 3000, 31);
+    std::vector<sph::SphPart> parts(c.x.size());
+    for (std::size_t i = 0; i < parts.size(); ++i) parts[i].x = c.x[i], parts[i].h = c.H[i] / K::gamma;
+    NeighbourSearch<sph::SphPart, K> search(c.box, 1.3);
+    RunSummary summary;
+    search.rebuild(parts, summary);  // (already in Morton order)
+    const auto& tree = search.tree();
+    const auto& nodes = tree.nodes();
+    const IntegerTime now = 8;
+    search.start_step(now);  // every leaf last fitted at tick 0
+    const double tick = 1e-4, speed = 0.5, h_growth = 1.12;  // moved up to 4e-4, 5 % of the smallest H
+    std::vector<double> leaf_speed(nodes.size(), speed);
+    std::vector<std::int32_t> active_leaves;
+    for (std::size_t k = 0; k < tree.leaves().size(); k += 47) active_leaves.push_back(tree.leaves()[k]);
+    const auto touched = search.touched_leaves(
+        active_leaves, leaf_speed, [&](IntegerTime ticks) { return tick * static_cast<double>(ticks); }, h_growth);
+    const std::set<std::int32_t> drifted(touched.begin(), touched.end());
+    // The true state: each particle moved by the full bound in a seeded direction, H grown.
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::vector<Vec3> x(parts.size());
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      Vec3 step{u(rng), u(rng), u(rng)};
+      x[i] = parts[i].x + (speed * tick * now / std::max(norm(step), 1e-12)) * step;
+    }
+    std::size_t pairs = 0, by_own_support = 0;
+    for (const auto leaf : active_leaves)
+      for (auto i = nodes[leaf].begin; i < nodes[leaf].end; ++i) {
+        const double Hi = h_growth * c.H[i];
+        for (std::uint32_t j = 0; j < parts.size(); ++j) {
+          const double r = norm(periodic ? c.box.nearest(x[i] - x[j]) : x[i] - x[j]);
+          const double Hj = h_growth * c.H[j];
+          if (!(r < std::max(NeighbourSearch<sph::SphPart, K>::search_margin * Hi, Hj))) continue;
+          ++pairs;
+          by_own_support += r >= NeighbourSearch<sph::SphPart, K>::search_margin * Hi;
+          ASSERT_TRUE(drifted.count(search.leaf_of(j))) << "partner " << j << " of active " << i << " left stale";
+        }
+      }
+    EXPECT_GT(by_own_support, pairs / 20) << pairs << " pairs";
+    EXPECT_LT(touched.size(), tree.leaves().size()) << "the bound must leave some leaves stale";
+    std::cout << "[ info ] " << (periodic ? "periodic" : "open") << ": " << pairs << " pairs, " << by_own_support
+              << " reached by the partner's own H; " << touched.size() << " of " << tree.leaves().size()
+              << " leaves touched\n";
+  }
 }

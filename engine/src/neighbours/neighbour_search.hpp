@@ -111,7 +111,7 @@ class NeighbourSearch {
       supports_[i] = K::gamma * p.h;
       if (before_force_loop) partners_[i] = {arena::end_of_step(p), 1.0 / p.h, p.time_bin};
     };
-    if (all_current_) {  // (in parallel: GIZMO refits every particle twice a step)
+    if (all_current_) {  // (in parallel: a step that drifts all refits every particle twice)
       const auto n = static_cast<std::int64_t>(parts.size());
 #pragma omp parallel for schedule(static)
       for (std::int64_t i = 0; i < n; ++i) refit_particle(static_cast<std::size_t>(i));

@@ -12,7 +12,7 @@ namespace arena {
 namespace {
 
 constexpr char magic[8] = {'A', 'R', 'E', 'N', 'A', 'R', 'S', 'T'};
-constexpr std::uint32_t format_version = 2;  // 2: RunSummary gained list_builds
+constexpr std::uint32_t format_version = 3;  // 2: RunSummary gained list_builds; 3: the Stepper its drift ticks
 
 // FNV-1a: enough to tell a torn or truncated file from a complete one.
 std::uint64_t checksum(const char* data, std::size_t n) {

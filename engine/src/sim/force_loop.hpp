@@ -302,9 +302,8 @@ class ForceLoop {
   // The sources of every particle a symmetric pair can read: all of them while the lists are in
   // use (a quarter or more of the particles active), else those of the leaves that the active
   // leaves' symmetric walks hit (the walks for_block_particles makes again), since partners lie
-  // in those leaves. GIZMO drifts every particle every step, and filling the 320-byte sources of
-  // all N took 9 % of a Sedov 32^3 MFM run with ~3 % of the particles active
-  // (bench/issue19_results.md, session 15).
+  // in those leaves. Filling the 320-byte sources of all N took 9 % of a Sedov 32^3 MFM run
+  // with ~3 % of the particles active (bench/issue19_results.md, session 15).
   void fill_symmetric_sources(const std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper) {
     force_sources_.resize(parts.size());
     if (search.lists_in_use()) {

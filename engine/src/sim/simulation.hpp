@@ -312,14 +312,19 @@ class Simulation {
   }
 
   // ---- the drift (docs/physics.md 3.7) ------------------------------------------------------------
-  // SPH schemes drift lazily: a step drifts only the leaves within reach of its active particles.
-  // GIZMO predicts P from the energy and its rate over the last drift interval alone, which is not
-  // additive in dt, so it drifts every particle every step; so do runs with self-gravity (every
-  // particle is a source) and steps that may build the Verlet lists (a build reads all).
-  static constexpr bool lazy_drift = !ForceLoop<S, K>::symmetric;
+  // A step drifts only the leaves within reach of its active particles, where one drift over
+  // several steps is the drifts of each step in turn (S::drift_is_additive: GIZMO's P from the
+  // last step's interval is given that interval, 2.5; not its path-dependent options). Runs with
+  // self-gravity (every particle is a source) and steps that may build the Verlet lists (a build
+  // reads all) drift every particle.
+  bool lazy_drift() const {
+    if constexpr (requires { S::drift_is_additive(params_); })
+      return config_.lazy_drift && S::drift_is_additive(params_);
+    return config_.lazy_drift;
+  }
 
   void drift_for_step() {
-    if (!lazy_drift || !config_.lazy_drift || gravity_ || search_.may_build_lists(stepper_.active_count()))
+    if (!lazy_drift() || gravity_ || search_.may_build_lists(stepper_.active_count()))
       return drift_all(stepper_.now());
     const auto start = omp_get_wtime();
     drift_now(search_.touched_leaves(

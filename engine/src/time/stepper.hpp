@@ -82,12 +82,17 @@ class Stepper {
 
   // Drifts the particles of `leaves` from their leaf's tick (search.leaf_tick) to tick ti; the
   // caller then tells the search. Returns whether any particle moved far from the tree's build
-  // (search.moved_far), which asks for a new Morton order.
+  // (search.moved_far), which asks for a new Morton order. A scheme whose drift also reads the
+  // last step's interval (GIZMO's P, docs/physics.md 2.5) is given it: ti less the tick of the
+  // drift before, the previous step's or snapshot's (every particle is drifted there when no
+  // leaf is lazy, so then it equals each leaf's own interval).
   template <class Search>
   bool drift_leaves(std::vector<Part>& parts, const std::vector<std::int32_t>& leaves, IntegerTime ti,
                     const Search& search) {
     const auto& nodes = search.tree().nodes();
     const Box& box = search.box();
+    if (ti != drift_tick_) previous_drift_tick_ = drift_tick_, drift_tick_ = ti;
+    const double dt_last = timeline_.duration(ti - previous_drift_tick_);
     bool moved = false;
     const auto n = static_cast<std::int64_t>(leaves.size());
 #pragma omp parallel for schedule(static) reduction(|| : moved) if (n > 64)
@@ -99,7 +104,10 @@ class Stepper {
       for (auto i = nodes[leaf].begin; i < nodes[leaf].end; ++i) {
         Part& p = parts[i];
         p.x += p.v_full * dt;
-        S::drift(p, dt);
+        if constexpr (requires { S::drift(p, dt, dt_last); })
+          S::drift(p, dt, std::min(dt, dt_last));
+        else
+          S::drift(p, dt);
         box.wrap(p.x);
         moved = moved || search.moved_far(i, p.x);
       }
@@ -177,10 +185,15 @@ class Stepper {
   }
 
   // ---- restart --------------------------------------------------------------------------------
-  void save(RestartWriter& out) const { out.put(ti_current_), out.put<std::uint64_t>(active_count_); }
+  void save(RestartWriter& out) const {
+    out.put(ti_current_), out.put<std::uint64_t>(active_count_);
+    out.put(drift_tick_), out.put(previous_drift_tick_);
+  }
   void restore(RestartReader& in) {
     ti_current_ = in.get<IntegerTime>();
     active_count_ = in.get<std::uint64_t>();
+    drift_tick_ = in.get<IntegerTime>();
+    previous_drift_tick_ = in.get<IntegerTime>();
   }
 
  private:
@@ -301,6 +314,8 @@ class Stepper {
   Timeline timeline_;
   double log_volume_change_;
   IntegerTime ti_current_ = 0;
+  // The ticks of the last two drifts (drift_leaves): every step's, every snapshot's.
+  IntegerTime drift_tick_ = 0, previous_drift_tick_ = 0;
   double max_speed_ = 0;
   std::vector<double> leaf_speed_;     // per node index; meaningful for leaves
   std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves

@@ -188,7 +188,15 @@ struct GizmoScheme {
     p.v_full *= factor;
   }
 
-  static void drift(Part& p, double dt) {
+  // The drift over dt (docs/physics.md 2.5 "Drift"). P is predicted from E over the last step's
+  // interval alone (SWIFT@2019), dt_last: this drift's end less the tick of the drift before it
+  // that every particle made or would have made (the previous step's or a snapshot's; the
+  // Stepper keeps it). Drifting every step, dt_last = dt; a lazy drift over several steps
+  // (docs/physics.md 3.7) passes the same dt_last as the last of the drifts it stands for, and
+  // its other terms add up over dt (x, rho, w, v), so it gives the eager drift's state up to
+  // rounding and the h factor's second order (as SPH's).
+  static void drift(Part& p, double dt) { drift(p, dt, dt); }
+  static void drift(Part& p, double dt, double dt_last) {
     const double factor = exp_factor(p.dh_dt * dt / p.h);
     if (factor > 0 && factor < 2) p.h *= factor;  // rho is not rescaled geometrically
     if (!p.exchange_mode) {
@@ -196,7 +204,7 @@ struct GizmoScheme {
         if (p.volume > 0) p.rho += p.dm_dt * dt / p.volume;
       if (p.m > 0) {
         p.w += p.dp_dt * (dt / p.m);
-        p.P = (hydro_gamma - 1.0) * p.rho * floored_energy(p, p.energy + p.dE_dt * dt) / p.m;
+        p.P = (hydro_gamma - 1.0) * p.rho * floored_energy(p, p.energy + p.dE_dt * dt_last) / p.m;
       }
     } else {
       drift_with_gradients(p, dt);
@@ -208,6 +216,14 @@ struct GizmoScheme {
       p.w += dt * p.a_grav;  // once per drift interval (docs/physics.md 2.5, "Drift")
     rescue(p.rho, p.w, p.P);
     update_sound_speed(p);
+  }
+
+  // Whether a drift over several steps at once is the drifts of each step in turn (the lazy
+  // drift, docs/physics.md 3.7). Not with the options whose drift depends on the path: the
+  // gradient drift of the conservative exchange (Euler steps with rates from the drifted state)
+  // and SWIFT@2019's MFV gravity drift (w += v - v_full at every drift).
+  static bool drift_is_additive(const Params& params) {
+    return !params.conservative_flux_exchange && !(Policy::mass_flux && params.gravity_drift_2019);
   }
 
   static double internal_energy(const Part& p) { return p.m > 0 ? p.energy / p.m : 0.0; }
