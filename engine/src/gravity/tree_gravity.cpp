@@ -52,28 +52,54 @@ inline double box_box_dist2(const double* alo, const double* ahi, const double* 
 // instructions, so a target's result does not depend on its lane or on the other targets.
 constexpr std::size_t kLanes = 8;
 
+// Doubles per node in the multipole array read by the evaluation (TreeGravity::mpole_).
+constexpr std::size_t kMultipoleStride = 10;
+
 }  // namespace
 
-// Per-thread interaction lists of one group walk (structure of arrays).
+// Per-thread interaction lists of one group walk: accepted nodes by index (their moments are read
+// from the tree's multipole array), particles by ranges of the sorted arrays (adjacent leaves
+// merged), so the walk writes one entry per node or leaf instead of copying its data.
 struct TreeGravity::Scratch {
-  // accepted nodes: centre of mass, mass, traceless quadrupole
-  std::vector<double> cx, cy, cz, m, qxx, qxy, qxz, qyy, qyz, qzz;
-  // particles summed directly: position, mass, sorted index (as double, to mask the self-pair)
-  std::vector<double> px, py, pz, pm, pid;
+  std::vector<std::uint32_t> nodes;
+  // ranges [b, e) that may lie within H_g of a target (softened, self-pair masked)
+  std::vector<std::uint32_t> near_b, near_e;
+  // ranges at least H_g from every target (Newtonian)
+  std::vector<std::uint32_t> far_b, far_e;
 
   void clear() {
-    for (auto* v : {&cx, &cy, &cz, &m, &qxx, &qxy, &qxz, &qyy, &qyz, &qzz, &px, &py, &pz, &pm, &pid}) v->clear();
+    for (auto* v : {&nodes, &near_b, &near_e, &far_b, &far_e}) v->clear();
   }
+  static void add_range(std::vector<std::uint32_t>& vb, std::vector<std::uint32_t>& ve, std::uint32_t b,
+                        std::uint32_t e) {
+    if (!ve.empty() && ve.back() == b)
+      ve.back() = e;
+    else {
+      vb.push_back(b);
+      ve.push_back(e);
+    }
+  }
+  static std::size_t count(const std::vector<std::uint32_t>& vb, const std::vector<std::uint32_t>& ve) {
+    std::size_t c = 0;
+    for (std::size_t k = 0; k < vb.size(); ++k) c += ve[k] - vb[k];
+    return c;
+  }
+};
+
+// Sorted particle data and multipoles that the evaluation reads.
+struct SourceArrays {
+  const double *sx, *sy, *sz, *sm;
+  const double* mpole;  // per node: cx, cy, cz, m, qxx, qxy, qxz, qyy, qyz, qzz
 };
 
 namespace {
 
 // Sums the interaction lists onto kLanes targets (PHYSICS §4 pair formulas for the particles;
 // Newtonian monopole + quadrupole for the nodes). Accumulators exclude G.
-void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx, const double* __restrict ty,
-                    const double* __restrict tz, const double* __restrict tid, double* __restrict oax,
-                    double* __restrict oay, double* __restrict oaz, double* __restrict oph, double H2, double H_inv,
-                    double H_inv3) {
+void evaluate_block(const TreeGravity::Scratch& s, const SourceArrays& src, const double* __restrict tx,
+                    const double* __restrict ty, const double* __restrict tz, const double* __restrict tid,
+                    double* __restrict oax, double* __restrict oay, double* __restrict oaz, double* __restrict oph,
+                    double H2, double H_inv, double H_inv3) {
   alignas(64) double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {}, ph[kLanes] = {};
   alignas(64) double x[kLanes], y[kLanes], z[kLanes], id[kLanes];
   for (std::size_t l = 0; l < kLanes; ++l) {
@@ -82,20 +108,12 @@ void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx, 
     z[l] = tz[l];
     id[l] = tid[l];
   }
-  const std::size_t nm = s.m.size();
-  const double* __restrict cxp = s.cx.data();
-  const double* __restrict cyp = s.cy.data();
-  const double* __restrict czp = s.cz.data();
-  const double* __restrict mp = s.m.data();
-  const double* __restrict q0 = s.qxx.data();
-  const double* __restrict q1 = s.qxy.data();
-  const double* __restrict q2 = s.qxz.data();
-  const double* __restrict q3 = s.qyy.data();
-  const double* __restrict q4 = s.qyz.data();
-  const double* __restrict q5 = s.qzz.data();
+  const std::size_t nm = s.nodes.size();
+  const std::uint32_t* __restrict nodes = s.nodes.data();
   for (std::size_t j = 0; j < nm; ++j) {
-    const double cx = cxp[j], cy = cyp[j], cz = czp[j], m = mp[j];
-    const double qxx = q0[j], qxy = q1[j], qxz = q2[j], qyy = q3[j], qyz = q4[j], qzz = q5[j];
+    const double* __restrict mq = src.mpole + kMultipoleStride * nodes[j];
+    const double cx = mq[0], cy = mq[1], cz = mq[2], m = mq[3];
+    const double qxx = mq[4], qxy = mq[5], qxz = mq[6], qyy = mq[7], qyz = mq[8], qzz = mq[9];
 #pragma omp simd
     for (std::size_t l = 0; l < kLanes; ++l) {
       const double rx = x[l] - cx, ry = y[l] - cy, rz = z[l] - cz;
@@ -115,35 +133,50 @@ void evaluate_block(const TreeGravity::Scratch& s, const double* __restrict tx, 
       az[l] += di5 * qrz - c * rz;
     }
   }
-  const std::size_t np = s.pm.size();
-  const double* __restrict pxp = s.px.data();
-  const double* __restrict pyp = s.py.data();
-  const double* __restrict pzp = s.pz.data();
-  const double* __restrict pmp = s.pm.data();
-  const double* __restrict pip = s.pid.data();
-  for (std::size_t j = 0; j < np; ++j) {
-    const double xj = pxp[j], yj = pyp[j], zj = pzp[j], mj = pmp[j], ij = pip[j];
-    // The self-pair (same sorted index) gets r2 = 1 and zero mass so that it stays finite and
-    // contributes nothing; an exactly coincident pair (with H_g > 0) has u = 0 and dx = 0.
+  const double* __restrict sx = src.sx;
+  const double* __restrict sy = src.sy;
+  const double* __restrict sz = src.sz;
+  const double* __restrict sm = src.sm;
+  for (std::size_t k = 0; k < s.near_b.size(); ++k)
+    for (std::uint32_t j = s.near_b[k]; j < s.near_e[k]; ++j) {
+      const double xj = sx[j], yj = sy[j], zj = sz[j], mj = sm[j], ij = static_cast<double>(j);
+      // The self-pair (same sorted index) gets r2 = 1 and zero mass so that it stays finite and
+      // contributes nothing; an exactly coincident pair (with H_g > 0) has u = 0 and dx = 0.
 #pragma omp simd
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const double dx = x[l] - xj, dy = y[l] - yj, dz = z[l] - zj;
-      const bool self = id[l] == ij;
-      const double mm = self ? 0.0 : mj;
-      const double r2 = self ? 1.0 : dx * dx + dy * dy + dz * dz;
-      const double r = std::sqrt(r2);
-      const double ir = 1.0 / r;
-      const double u = r * H_inv;
-      const bool inside = r2 < H2;
-      const double phi = inside ? H_inv * kernel_potential(u) : -ir;
-      const double f = inside ? H_inv3 * kernel_force(u) : ir * ir * ir;
-      const double mf = mm * f;
-      ph[l] += mm * phi;
-      ax[l] -= mf * dx;
-      ay[l] -= mf * dy;
-      az[l] -= mf * dz;
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const double dx = x[l] - xj, dy = y[l] - yj, dz = z[l] - zj;
+        const bool self = id[l] == ij;
+        const double mm = self ? 0.0 : mj;
+        const double r2 = self ? 1.0 : dx * dx + dy * dy + dz * dz;
+        const double r = std::sqrt(r2);
+        const double ir = 1.0 / r;
+        const double u = r * H_inv;
+        const bool inside = r2 < H2;
+        const double phi = inside ? H_inv * kernel_potential(u) : -ir;
+        const double f = inside ? H_inv3 * kernel_force(u) : ir * ir * ir;
+        const double mf = mm * f;
+        ph[l] += mm * phi;
+        ax[l] -= mf * dx;
+        ay[l] -= mf * dy;
+        az[l] -= mf * dz;
+      }
     }
-  }
+  // Particles beyond the softening support of every target: the r >= H_g branch of the pair formula
+  // alone (a third of the arithmetic of the softened loop above).
+  for (std::size_t k = 0; k < s.far_b.size(); ++k)
+    for (std::uint32_t j = s.far_b[k]; j < s.far_e[k]; ++j) {
+      const double xj = sx[j], yj = sy[j], zj = sz[j], mj = sm[j];
+#pragma omp simd
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const double dx = x[l] - xj, dy = y[l] - yj, dz = z[l] - zj;
+        const double ir = 1.0 / std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double mf = mj * (ir * ir * ir);
+        ph[l] -= mj * ir;
+        ax[l] -= mf * dx;
+        ay[l] -= mf * dy;
+        az[l] -= mf * dz;
+      }
+    }
   for (std::size_t l = 0; l < kLanes; ++l) {
     oax[l] = ax[l];
     oay[l] = ay[l];
@@ -244,25 +277,53 @@ std::uint32_t TreeGravity::build_node(std::uint32_t begin, std::uint32_t end, in
   nodes_[idx].end = end;
   nodes_[idx].leaf = leaf ? 1U : 0U;
 
-  const bool is_group = !in_group && (leaf || count <= static_cast<std::uint32_t>(params_.group_size));
-  if (is_group) {
-    const auto gid = static_cast<std::uint32_t>(groups_.size());
-    groups_.push_back(idx);
-    std::fill(group_of_.begin() + begin, group_of_.begin() + end, gid);
-    max_group_count_ = std::max<std::size_t>(max_group_count_, count);
-  }
+  const auto gsize = static_cast<std::uint32_t>(params_.group_size);
+  // A node too large to be grouped with its siblings is its own group if it cannot be split
+  // (identical keys) or if it is the root and small.
+  const bool own_group = !in_group && (leaf || count <= gsize);
   if (!leaf) {
+    // Children of <= group_size particles are merged with their following siblings while the run
+    // holds <= group_size; larger children are split further.
+    const bool children_in_group = in_group || own_group;
+    std::uint32_t run_first = 0, run_begin = begin, run_count = 0;
     std::uint32_t cb = begin;
     while (cb < end) {
       const unsigned d = digit(keys_[cb], level);
       std::uint32_t ce = cb + 1;
       while (ce < end && digit(keys_[ce], level) == d) ++ce;
-      build_node(cb, ce, level + 1, in_group || is_group);
+      const std::uint32_t cc = ce - cb;
+      if (children_in_group || cc > gsize) {
+        if (run_count > 0) close_group(run_first, run_begin, cb);
+        run_count = 0;
+        build_node(cb, ce, level + 1, children_in_group);
+      } else {
+        if (run_count + cc > gsize) {
+          close_group(run_first, run_begin, cb);
+          run_count = 0;
+        }
+        if (run_count == 0) {
+          run_first = static_cast<std::uint32_t>(nodes_.size());
+          run_begin = cb;
+        }
+        run_count += cc;
+        build_node(cb, ce, level + 1, true);
+      }
       cb = ce;
     }
+    if (run_count > 0) close_group(run_first, run_begin, end);
   }
+  if (own_group) close_group(idx, begin, end);
   nodes_[idx].next = static_cast<std::uint32_t>(nodes_.size());
   return idx;
+}
+
+// Appends the group of the subtrees from node `first` up to the last node built (particles
+// [begin, end)); its box is set by compute_moments().
+void TreeGravity::close_group(std::uint32_t first, std::uint32_t begin, std::uint32_t end) {
+  const auto gid = static_cast<std::uint32_t>(groups_.size());
+  groups_.push_back(Group{first, static_cast<std::uint32_t>(nodes_.size()), begin, end, {}, {}});
+  std::fill(group_of_.begin() + begin, group_of_.begin() + end, gid);
+  max_group_count_ = std::max<std::size_t>(max_group_count_, end - begin);
 }
 
 void TreeGravity::load_sorted(std::span<const Vec3> pos, std::span<const double> mass) {
@@ -292,9 +353,11 @@ void TreeGravity::refit(std::span<const Vec3> pos, std::span<const double> mass)
 }
 
 // Bounding boxes, masses, centres of mass and quadrupoles, children before parents (nodes are in
-// depth-first order, so a reverse sweep sees every child before its parent).
+// depth-first order, so a reverse sweep sees every child before its parent). Serial: 0.5 ms for the
+// 32^3 sphere, against ~20 ms for its forces (a parallel sweep over the groups' subtrees gained nothing).
 void TreeGravity::compute_moments() {
   radius_sum_ = 0;
+  mpole_.resize(kMultipoleStride * nodes_.size());
   for (std::size_t ii = nodes_.size(); ii-- > 0;) {
     Node& nd = nodes_[ii];
     double M = 0, mx = 0, my = 0, mz = 0;
@@ -382,17 +445,29 @@ void TreeGravity::compute_moments() {
       nd.lo[k] = lo[k];
       nd.hi[k] = hi[k];
     }
+    double* mq = mpole_.data() + kMultipoleStride * ii;
+    for (const double v : {cx, cy, cz, M, qxx, qxy, qxz, qyy, qyz, qzz}) *mq++ = v;
     nd.bmax2 = std::max(sq(cx - lo[0]), sq(hi[0] - cx)) + std::max(sq(cy - lo[1]), sq(hi[1] - cy)) +
                std::max(sq(cz - lo[2]), sq(hi[2] - cz));
     const double bmax = std::sqrt(nd.bmax2);
     nd.mb3 = M * bmax * nd.bmax2;
     radius_sum_ += bmax;
   }
+  for (Group& g : groups_) {
+    for (int k = 0; k < 3; ++k) {
+      g.lo[k] = std::numeric_limits<double>::infinity();
+      g.hi[k] = -std::numeric_limits<double>::infinity();
+    }
+    for (std::uint32_t c = g.first; c < g.end_node; c = nodes_[c].next)
+      for (int k = 0; k < 3; ++k) {
+        g.lo[k] = std::min(g.lo[k], nodes_[c].lo[k]);
+        g.hi[k] = std::max(g.hi[k], nodes_[c].hi[k]);
+      }
+  }
 }
 
-void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt, std::size_t nt,
+void TreeGravity::walk_group(const Group& g, double a_min, const std::uint32_t* tgt, std::size_t nt,
                              std::span<Vec3> acc, std::span<double> pot, GravityCounters& cnt, Scratch& s) const {
-  const Node& g = nodes_[group_node];
   const double H2 = kernel_.H * kernel_.H;
   const auto min_mp = static_cast<std::uint32_t>(params_.min_multipole_count);
   // Relative criterion if every particle of the group has a previous acceleration (a_min > 0):
@@ -401,6 +476,10 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
   const bool relative = a_min > 0;
   const double theta2 = relative ? params_.theta_max * params_.theta_max : params_.theta * params_.theta;
   const double tol2 = relative ? sq(params_.alpha * a_min / params_.G) : 0.0;  // (alpha a_min/G)^2
+
+  // A leaf at least H_g from the group's box (and disjoint from it, for H_g = 0) holds no target
+  // and no pair within the softening support: its particles go to the Newtonian list.
+  const auto far_from_group = [H2](double d2) { return d2 >= H2 && d2 > 0; };
 
   // Walk: build the interaction lists of this group.
   s.clear();
@@ -415,25 +494,13 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
         accept = box_box_dist2(nd.lo, nd.hi, g.lo, g.hi) >= H2;  // softening guard
     }
     if (accept) {
-      s.cx.push_back(nd.cx);
-      s.cy.push_back(nd.cy);
-      s.cz.push_back(nd.cz);
-      s.m.push_back(nd.m);
-      s.qxx.push_back(nd.qxx);
-      s.qxy.push_back(nd.qxy);
-      s.qxz.push_back(nd.qxz);
-      s.qyy.push_back(nd.qyy);
-      s.qyz.push_back(nd.qyz);
-      s.qzz.push_back(nd.qzz);
+      s.nodes.push_back(i);
+      i = nd.next;
+    } else if (nd.leaf && far_from_group(box_box_dist2(nd.lo, nd.hi, g.lo, g.hi))) {
+      Scratch::add_range(s.far_b, s.far_e, nd.begin, nd.end);
       i = nd.next;
     } else if (nd.leaf) {
-      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
-        s.px.push_back(sx_[j]);
-        s.py.push_back(sy_[j]);
-        s.pz.push_back(sz_[j]);
-        s.pm.push_back(sm_[j]);
-        s.pid.push_back(static_cast<double>(j));
-      }
+      Scratch::add_range(s.near_b, s.near_e, nd.begin, nd.end);
       i = nd.next;
     } else {
       ++i;
@@ -443,6 +510,7 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
   // Evaluate, kLanes targets at a time (the last block padded with copies of the last target,
   // whose results are discarded).
   const double G = params_.G;
+  const SourceArrays src{sx_.data(), sy_.data(), sz_.data(), sm_.data(), mpole_.data()};
   for (std::size_t kb = 0; kb < nt; kb += kLanes) {
     alignas(64) double tx[kLanes], ty[kLanes], tz[kLanes], tid[kLanes];
     alignas(64) double ax[kLanes], ay[kLanes], az[kLanes], ph[kLanes];
@@ -454,15 +522,15 @@ void TreeGravity::walk_group(std::uint32_t group_node, double a_min, const std::
       tz[l] = sz_[r];
       tid[l] = static_cast<double>(r);
     }
-    evaluate_block(s, tx, ty, tz, tid, ax, ay, az, ph, H2, kernel_.H_inv, kernel_.H_inv3);
+    evaluate_block(s, src, tx, ty, tz, tid, ax, ay, az, ph, H2, kernel_.H_inv, kernel_.H_inv3);
     for (std::size_t l = 0; l < nl; ++l) {
       const std::uint32_t orig = perm_[tgt[kb + l]];
       acc[orig] = Vec3{G * ax[l], G * ay[l], G * az[l]};
       pot[orig] = G * ph[l];
     }
   }
-  cnt.particle_particle += nt * s.pm.size();
-  cnt.particle_multipole += nt * s.m.size();
+  cnt.particle_particle += nt * (Scratch::count(s.near_b, s.near_e) + Scratch::count(s.far_b, s.far_e));
+  cnt.particle_multipole += nt * s.nodes.size();
 }
 
 void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> acc, std::span<double> pot,
@@ -505,7 +573,7 @@ void TreeGravity::compute(std::span<const std::size_t> targets, std::span<Vec3> 
   group_amin_.assign(active_groups_.size(), 0.0);
   if (!previous_acceleration.empty() && params_.alpha > 0) {
     for (std::size_t a = 0; a < active_groups_.size(); ++a) {
-      const Node& gn = nodes_[groups_[active_groups_[a]]];
+      const Group& gn = groups_[active_groups_[a]];
       double amin = std::numeric_limits<double>::infinity();
       for (std::uint32_t j = gn.begin; j < gn.end; ++j) {
         const double v = previous_acceleration[perm_[j]];

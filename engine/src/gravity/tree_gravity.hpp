@@ -7,8 +7,12 @@
 // arrays are never reordered. Nodes are stored in depth-first order with a "next" (skip) index, so
 // the walk is stackless. Every node keeps the tight bounding box of its particles.
 //
-// Walk: targets are processed in groups (the largest tree nodes with <= group_size particles); the
-// tree is walked once per group that holds an active target. With r = dist(com, group box) and
+// Walk: targets are processed in groups; the tree is walked once per group that holds an active
+// target. A group is a run of consecutive sibling subtrees (so a contiguous range of the sorted
+// particles) holding together at most group_size particles, merged greedily in tree order below
+// each node too large to be one; its box is the union of theirs. (Taking whole nodes of <=
+// group_size particles instead gave groups of 16 particles on average for group_size 64 on the
+// Evrard sphere: four times the walks and half-empty lane blocks.) With r = dist(com, group box) and
 // b_max the distance from the node's centre of mass to the farthest corner of its bounding box, a
 // node is approximated by its multipole only if
 //   (1) the opening criterion holds:
@@ -27,12 +31,13 @@
 // done by one thread in walk order: results do not depend on the number of threads.
 //
 // Accuracy/cost, RMS relative force error against direct summation (a_old from a first
-// geometric pass, as the engine does; exact a_old gives the same to 3 digits):
-//   geometric: 32^3 Evrard sphere (eps = 0.001): theta 0.3: 1.1e-4, 0.4: 2.6e-4 (1460 interactions
-//     per particle), 0.5: 6e-4, 0.6: 1.3e-3. Uniform random cube, N = 4000: 5.7e-4 at theta 0.4.
-//   relative (theta_max 0.7): Evrard 32^3: alpha 0.001: 3.0e-4, 0.002: 4.8e-4, 0.003: 6.1e-4
-//     (default, 860 interactions per particle), 0.004: 7.2e-4, 0.008: 1.1e-3; at alpha 0.003 the
-//     uniform cube (N = 4000) gives 5.6e-4 and the Plummer sphere (N = 4000) 4.7e-4.
+// geometric pass, as the engine does; exact a_old gives the same to 3 digits), merged groups of
+// <= 64 (739 groups for the 32^3 Evrard sphere, eps = 0.001):
+//   geometric: Evrard 32^3 at theta 0.4: 1.9e-4.
+//   relative (theta_max 0.7): Evrard 32^3: alpha 0.003: 4.6e-4, 0.005: 6.4e-4 (default, 1010
+//     interactions per particle), 0.007: 8.0e-4; at alpha 0.005 the uniform cube (N = 4000) gives
+//     5.2e-4 and the Plummer sphere (N = 4000) 4.1e-4. (With one group per node of <= 64 particles,
+//     2012 groups, alpha 0.003 gave 6.1e-4, 5.6e-4 and 4.7e-4 at 1.4x the cost of the default now.)
 //
 // Potentials exclude the self-interaction (no -G m_i / eps term), so
 // 0.5 * sum_i m_i pot_i is the potential energy.
@@ -48,7 +53,7 @@ namespace arena::gravity {
 
 /// Default tolerance alpha of the relative opening criterion (GravityParams::alpha).
 /// RMS relative force error ~6e-4 on the 32^3 Evrard sphere, the N = 4000 cube and Plummer sphere.
-inline constexpr double kDefaultRelativeOpeningTolerance = 0.003;
+inline constexpr double kDefaultRelativeOpeningTolerance = 0.005;
 /// Default geometric safety net of the relative criterion (GravityParams::theta_max).
 inline constexpr double kDefaultMaxOpeningAngle = 0.7;
 
@@ -129,7 +134,14 @@ class TreeGravity {
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end, int level, bool in_group);
   void load_sorted(std::span<const Vec3> pos, std::span<const double> mass);
   void compute_moments();
-  void walk_group(std::uint32_t group_node, double a_min, const std::uint32_t* tgt, std::size_t nt, std::span<Vec3> acc,
+  struct Group {
+    std::uint32_t first, end_node;  // its subtrees: nodes [first, end_node) in depth-first order
+    std::uint32_t begin, end;       // particle range in sorted order
+    double lo[3], hi[3];            // bounding box of its particles
+  };
+
+  void close_group(std::uint32_t first, std::uint32_t begin, std::uint32_t end);
+  void walk_group(const Group& g, double a_min, const std::uint32_t* tgt, std::size_t nt, std::span<Vec3> acc,
                   std::span<double> pot, GravityCounters& cnt, Scratch& scratch) const;
 
   GravityParams params_;
@@ -140,7 +152,8 @@ class TreeGravity {
   std::vector<std::uint32_t> rank_;        // caller index -> sorted position
   std::vector<double> sx_, sy_, sz_, sm_;  // sorted positions and masses
   std::vector<Node> nodes_;
-  std::vector<std::uint32_t> groups_;    // node index of each group
+  std::vector<double> mpole_;  // per node: centre of mass, mass, quadrupole (read by the evaluation)
+  std::vector<Group> groups_;
   std::vector<std::uint32_t> group_of_;  // sorted position -> group id
   std::size_t max_group_count_ = 0;
   double radius_sum_ = 0, build_radius_sum_ = 0;
