@@ -137,7 +137,7 @@ const std::vector<ParameterSpec>& parameter_registry() {
        "Plummer-equivalent softening; Wendland-C2 support 3x (docs/physics.md 4)"},
       {"Gravity", "opening_angle", T::number, "0.4",
        "geometric opening angle theta (first step, and wherever no previous acceleration exists)"},
-      {"Gravity", "relative_opening_tolerance", T::number, "0.005",
+      {"Gravity", "relative_opening_tolerance", T::number, "0.003",
        "relative criterion G M b^3 / r^5 <= alpha min abs(a_old) of the group (0: geometric only)"},
       {"Gravity", "max_opening_angle", T::number, "0.7", "geometric bound b / r < theta_max of the relative criterion"},
       {"Gravity", "eta", T::number, "0.025", "gravity time step sqrt(2 eta eps / abs(a))"},

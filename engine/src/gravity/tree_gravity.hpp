@@ -34,10 +34,12 @@
 // geometric pass, as the engine does; exact a_old gives the same to 3 digits), merged groups of
 // <= 64 (739 groups for the 32^3 Evrard sphere, eps = 0.001):
 //   geometric: Evrard 32^3 at theta 0.4: 1.9e-4.
-//   relative (theta_max 0.7): Evrard 32^3: alpha 0.003: 4.6e-4, 0.005: 6.4e-4 (default, 1010
-//     interactions per particle), 0.007: 8.0e-4; at alpha 0.005 the uniform cube (N = 4000) gives
+//   relative (theta_max 0.7): Evrard 32^3: alpha 0.003: 4.6e-4 (default, 1234 interactions per
+//     particle), 0.005: 6.4e-4 (1010), 0.007: 8.0e-4; at 0.005 the uniform cube (N = 4000) gives
 //     5.2e-4 and the Plummer sphere (N = 4000) 4.1e-4. (With one group per node of <= 64 particles,
-//     2012 groups, alpha 0.003 gave 6.1e-4, 5.6e-4 and 4.7e-4 at 1.4x the cost of the default now.)
+//     2012 groups, alpha 0.003 gave 6.1e-4, 5.6e-4 and 4.7e-4.) The default stays 0.003: the Evrard
+//     du run to t = 0.8 drifts 1.06e-4 in total energy at 0.003, 1.31e-4 at 0.004 and 1.4e-4 at 0.005
+//     (1.1e-4 before the merged groups).
 //
 // Potentials exclude the self-interaction (no -G m_i / eps term), so
 // 0.5 * sum_i m_i pot_i is the potential energy.
@@ -53,7 +55,7 @@ namespace arena::gravity {
 
 /// Default tolerance alpha of the relative opening criterion (GravityParams::alpha).
 /// RMS relative force error ~6e-4 on the 32^3 Evrard sphere, the N = 4000 cube and Plummer sphere.
-inline constexpr double kDefaultRelativeOpeningTolerance = 0.005;
+inline constexpr double kDefaultRelativeOpeningTolerance = 0.003;
 /// Default geometric safety net of the relative criterion (GravityParams::theta_max).
 inline constexpr double kDefaultMaxOpeningAngle = 0.7;
 

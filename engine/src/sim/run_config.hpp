@@ -55,7 +55,7 @@ struct RunConfig {
   double gravity_softening = 0.001;
   double gravity_theta = 0.4;
   double gravity_eta = 0.025;
-  double gravity_relative_tolerance = 0.005;  // relative opening criterion (0: geometric only)
+  double gravity_relative_tolerance = 0.003;  // relative opening criterion (0: geometric only)
   double gravity_max_opening_angle = 0.7;
 
   // Health: relative drifts of total energy, mass and momentum that fail the run (0: off). With
