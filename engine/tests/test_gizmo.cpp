@@ -773,8 +773,8 @@ TYPED_TEST(GizmoRun, LazyDriftAgreesWithDriftingEveryStep) {
         if (pi.time_bin == smallest)
           for (const auto& pj : sim.particles()) {
             const double r = norm(ic.box.nearest(pj.x - pi.x));
-            reached_by_own_h += pj.time_bin > smallest + 1 && r > reach * Wendland::gamma * pi.h &&
-                                r < Wendland::gamma * pj.h;
+            reached_by_own_h +=
+                pj.time_bin > smallest + 1 && r > reach * Wendland::gamma * pi.h && r < Wendland::gamma * pj.h;
           }
       EXPECT_GT(reached_by_own_h, 100);
     }

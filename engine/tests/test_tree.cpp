@@ -242,7 +242,7 @@ TEST(LazyDrift, TouchedLeavesHoldEveryPartnerOfTheActiveParticles) {
     const auto& tree = search.tree();
     const auto& nodes = tree.nodes();
     const IntegerTime now = 8;
-    search.start_step(now);  // every leaf last fitted at tick 0
+    search.start_step(now);                                  // every leaf last fitted at tick 0
     const double tick = 1e-4, speed = 0.5, h_growth = 1.12;  // moved up to 4e-4, 5 % of the smallest H
     std::vector<double> leaf_speed(nodes.size(), speed);
     std::vector<std::int32_t> active_leaves;

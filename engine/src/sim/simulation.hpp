@@ -324,8 +324,7 @@ class Simulation {
   }
 
   void drift_for_step() {
-    if (!lazy_drift() || gravity_ || search_.may_build_lists(stepper_.active_count()))
-      return drift_all(stepper_.now());
+    if (!lazy_drift() || gravity_ || search_.may_build_lists(stepper_.active_count())) return drift_all(stepper_.now());
     const auto start = omp_get_wtime();
     drift_now(search_.touched_leaves(
         stepper_.active_leaves(), stepper_.leaf_speed(),
