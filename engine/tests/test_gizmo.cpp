@@ -705,18 +705,24 @@ InitialConditions hot_dense_blob() {
   return ic;
 }
 
+// A particle with every rate the drift reads set, and gravity.
+GizmoPart drifting_particle() {
+  GizmoPart p;
+  p.m = 1e-3, p.volume = 1e-3, p.rho = 1.0, p.P = 0.4, p.energy = 1e-3;
+  p.h = 0.1, p.dh_dt = 0.01, p.dm_dt = 1e-4, p.dE_dt = -2e-4;
+  p.dp_dt = {1e-4, 0, -2e-4};
+  p.w = p.v = p.v_full = Vec3{0.1, -0.2, 0.3};
+  p.a_grav = {0.5, -1.0, 2.0};
+  return p;
+}
+
 // One drift over several steps with the last step's interval is the drifts of each step in turn
 // (P from E over the last interval, SWIFT@2019): x, rho, w and v add up in dt, P is the last
 // drift's, h's exp factor of dh/dt dt / h differs at second order (the eager drifts' h moves in
 // between, as SPH's). The path-dependent options say so.
 TYPED_TEST(GizmoRun, OneDriftOverSeveralStepsIsTheDriftsOfEachStep) {
   using S = TypeParam;
-  GizmoPart start;
-  start.m = 1e-3, start.volume = 1e-3, start.rho = 1.0, start.P = 0.4, start.energy = 1e-3;
-  start.h = 0.1, start.dh_dt = 0.01, start.dm_dt = 1e-4, start.dE_dt = -2e-4;
-  start.dp_dt = {1e-4, 0, -2e-4};
-  start.w = start.v = start.v_full = Vec3{0.1, -0.2, 0.3};
-  start.a_grav = {0.5, -1.0, 2.0};
+  const GizmoPart start = drifting_particle();
   const std::array<double, 3> steps = {0.004, 0.002, 0.001};
   GizmoPart eager = start, lazy = start;
   for (const double dt : steps) S::drift(eager, dt);
@@ -907,12 +913,7 @@ TEST(GizmoDrift, GravityDriftOptionCountsEarlierIntervalsAgainForMfvOnly) {
   EXPECT_THROW(params_of("twice"), InputError);
   const auto once = params_of("once"), old = params_of("swift2019");
   EXPECT_FALSE(gizmo::Params{}.gravity_drift_2019);
-  GizmoPart start;
-  start.m = 1e-3, start.volume = 1e-3, start.rho = 1.0, start.P = 0.4, start.energy = 1e-3;
-  start.h = 0.1, start.dh_dt = 0.01, start.dm_dt = 1e-4, start.dE_dt = -2e-4;
-  start.dp_dt = {1e-4, 0, -2e-4};
-  start.w = start.v = start.v_full = Vec3{0.1, -0.2, 0.3};
-  start.a_grav = {0.5, -1.0, 2.0};
+  const GizmoPart start = drifting_particle();
   const double dt = 0.01;
   auto drifted = [&](const gizmo::Params& params, int k, auto scheme) {
     using S = decltype(scheme);

@@ -23,18 +23,23 @@ struct Scene {
   InitialConditions ic;
 };
 
-// PU with the limiter on a hot spot: many bins, wake-ups and tree rebuilds.
-Scene blast() {
+// A lattice with a hot spot at its centre: many bins, wake-ups and tree rebuilds.
+InitialConditions hot_spot() {
   auto ic = lattice(10, 1.0, 1e-5, 0.01, 4);
   for (std::size_t i = 0; i < ic.x.size(); ++i)
     if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.015) ic.u[i] = 20.0;
+  return ic;
+}
+
+// PU with the limiter on the hot spot.
+Scene blast() {
   return {"blast",
           "Scheme: {name: pu, kernel: wendland-c2}\n"
           "TimeIntegration: {time_end: 0.04, dt_max: 0.01}\n"
           "InitialConditions: {file_name: ic.hdf5, periodic: true}\n"
           "Snapshots: {basename: snap, output_dir: out, output_list: [0.01, 0.02, 0.03]}\n"
           "Statistics: {delta_time: 0.001}\n",
-          ic};
+          hot_spot()};
 }
 
 // GIZMO-MFV (masses change) collapsing under gravity in an open box: the gravity tree's
@@ -53,16 +58,13 @@ Scene collapse() {
 // GIZMO-MFM on a hot spot without gravity: its lazy drift (docs/physics.md 3.7) keeps stale
 // leaves and the tick of the last drift (P's interval, 2.5) across the restart.
 Scene gizmo_blast() {
-  auto ic = lattice(10, 1.0, 1e-5, 0.01, 4);
-  for (std::size_t i = 0; i < ic.x.size(); ++i)
-    if (norm2(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.015) ic.u[i] = 20.0;
   return {"gizmo_blast",
           "Scheme: {name: gizmo-mfm, kernel: wendland-c2}\n"
           "TimeIntegration: {time_end: 0.02, dt_max: 0.01}\n"
           "InitialConditions: {file_name: ic.hdf5, periodic: true}\n"
           "Snapshots: {basename: snap, output_dir: out, output_list: [0.005, 0.01, 0.015]}\n"
           "Statistics: {delta_time: 0.001}\n",
-          ic};
+          hot_spot()};
 }
 
 std::string prepare(const Scene& scene) {
