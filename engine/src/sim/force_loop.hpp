@@ -107,15 +107,17 @@ class ForceLoop {
   }
 
  private:
+  void fill_all_sources(const std::vector<Part>& parts) {
+    force_sources_.resize(parts.size());
+    const auto n = static_cast<std::int64_t>(parts.size());
+#pragma omp parallel for schedule(static)
+    for (std::int64_t j = 0; j < n; ++j) force_sources_[j] = S::force_source(parts[j]);
+  }
+
   // The sources of every particle a force partner can be: those of the leaves drifted this step.
   void fill_sources(const std::vector<Part>& parts, const Search& search) {
+    if (search.all_current()) return fill_all_sources(parts);
     force_sources_.resize(parts.size());
-    if (search.all_current()) {
-      const auto n = static_cast<std::int64_t>(parts.size());
-#pragma omp parallel for schedule(static)
-      for (std::int64_t j = 0; j < n; ++j) force_sources_[j] = S::force_source(parts[j]);
-      return;
-    }
     const auto& leaves = search.current_leaves();
     const auto& nodes = search.tree().nodes();
     const auto n = static_cast<std::int64_t>(leaves.size());
@@ -305,13 +307,8 @@ class ForceLoop {
   // in those leaves. Filling the 320-byte sources of all N took 9 % of a Sedov 32^3 MFM run
   // with ~3 % of the particles active (bench/issue19_results.md, session 15).
   void fill_symmetric_sources(const std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper) {
+    if (search.lists_in_use()) return fill_all_sources(parts);
     force_sources_.resize(parts.size());
-    if (search.lists_in_use()) {
-      const auto n = static_cast<std::int64_t>(parts.size());
-#pragma omp parallel for schedule(static)
-      for (std::int64_t j = 0; j < n; ++j) force_sources_[j] = S::force_source(parts[j]);
-      return;
-    }
     const auto& active_leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
     const auto& all_leaves = search.tree().leaves();
