@@ -74,7 +74,7 @@ HotColdPair hot_cold_pair() {
   a.alpha = 1.2, b.alpha = 0.4;
   a.balsara = 0.9, b.balsara = 0.6;
   a.alpha_D = 0.3, b.alpha_D = 0.5;
-  a.v_sig_grad = 4.0, b.v_sig_grad = 3.0;
+  a.v_sig = 4.0, b.v_sig = 3.0;
   const double r = norm(pair.dx);
   const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
   pair.ab = ForcePair{pair.dx, r, 1 / r, Wa.dw_dr, Wb.dw_dr, Wa.w, Wb.w};
@@ -130,7 +130,7 @@ TEST(AnarchyPu, SwitchUpdateFormulas) {
   p.h = 0.1;
   p.c = 2.0;
   p.u = 4.0;
-  p.v_sig_grad = 5.0;
+  p.v_sig = 5.0;
   const double H = Kernel::gamma * p.h;
 
   // First evaluation (dt = 0): alpha takes its initial value and nothing else moves.
@@ -264,19 +264,19 @@ TEST(AnarchyPu, ViscositySignalSpeedOptionUsesThePairSpeed) {
   const ForcePair ab = setup.ab, ba = setup.ba;
   const double r = ab.r;
   a.alpha_D = b.alpha_D = 0;
-  a.v_sig_grad = 14.0, b.v_sig_grad = 12.0;  // neighbourhood maxima above this pair's own speed
+  a.v_sig = 14.0, b.v_sig = 12.0;  // neighbourhood maxima above this pair's own speed
   auto rates = [&](const AnarchyPu::Params& params, double v_sig_grad_a, double v_sig_grad_b, Part& i, Part& j) {
     i = a, j = b;
-    i.v_sig_grad = v_sig_grad_a, j.v_sig_grad = v_sig_grad_b;
+    i.v_sig = v_sig_grad_a, j.v_sig = v_sig_grad_b;
     evaluate_pair(i, j, ab, ba, params);
   };
   for (const Vec3 v_ab : {Vec3{-2.0, -0.4, 0.3}, Vec3{0.5, -0.1, 0}}) {  // approaching, receding
     a.v = v_ab, b.v = {};
     const double mu = std::min(dot(v_ab, dx), 0.0) / r, pair_speed = a.c + b.c - 3.0 * mu;
     Part a1, b1, a2, b2, a3, b3;
-    rates(pair, a.v_sig_grad, b.v_sig_grad, a1, b1);
+    rates(pair, a.v_sig, b.v_sig, a1, b1);
     rates(maxima, pair_speed, pair_speed, a2, b2);
-    rates(maxima, a.v_sig_grad, b.v_sig_grad, a3, b3);
+    rates(maxima, a.v_sig, b.v_sig, a3, b3);
     for (int c = 0; c < 3; ++c) {
       EXPECT_NEAR(a1.a_hydro[c], a2.a_hydro[c], 1e-14 * norm(a2.a_hydro));
       EXPECT_NEAR(b1.a_hydro[c], b2.a_hydro[c], 1e-14 * norm(b2.a_hydro));
@@ -285,7 +285,7 @@ TEST(AnarchyPu, ViscositySignalSpeedOptionUsesThePairSpeed) {
     const double energy_rate = a1.m * (a1.du_dt + dot(a1.v, a1.a_hydro)) + b1.m * (b1.du_dt + dot(b1.v, b1.a_hydro));
     EXPECT_NEAR(energy_rate, 0.0, 1e-12 * std::abs(a1.m * a1.du_dt));
     if (mu < 0) {
-      ASSERT_LT(pair_speed, 0.5 * (a.v_sig_grad + b.v_sig_grad));
+      ASSERT_LT(pair_speed, 0.5 * (a.v_sig + b.v_sig));
       EXPECT_LT(a1.du_dt, a3.du_dt) << "less viscous heating with the smaller speed";
     } else {
       EXPECT_EQ(a1.a_hydro.x, a3.a_hydro.x) << "no viscosity for a receding pair";
@@ -388,7 +388,7 @@ TEST(AnarchyPu, DiffusionExchangeIsPairwiseConservativeAcrossTimeBins) {
   a.c = 2.0, b.c = 1.0;
   a.alpha = b.alpha = 0;
   a.alpha_D = 0.3, b.alpha_D = 0.5;
-  a.v_sig_grad = b.v_sig_grad = 3.0;
+  a.v_sig = b.v_sig = 3.0;
   const Vec3 dx{0.1, 0.05, -0.02};
   const double r = norm(dx);
   const auto Wa = kernels::evaluate<Kernel>(r, 1 / a.h), Wb = kernels::evaluate<Kernel>(r, 1 / b.h);
@@ -707,7 +707,6 @@ TEST(AnarchyPu, PressureBarAtKick2EqualsTheDensitySumWithTheNewInternalEnergy) {
     AnarchyPu::reset_predicted(kept);
     EXPECT_EQ(p.u, u_new);
     EXPECT_NEAR(p.P, q.P, 1e-12 * q.P) << "u_new " << u_new;
-    EXPECT_NEAR(p.dP_dh, q.dP_dh, 1e-12 * std::abs(q.dP_dh));
     EXPECT_NEAR(p.gradh_F, q.gradh_F, 1e-12 * std::abs(q.gradh_F) + 1e-18);
     EXPECT_NEAR(p.c, q.c, 1e-12 * q.c);
     EXPECT_EQ(kept.P, by_id(before)[k]->P) << "keep: SWIFT's reset";

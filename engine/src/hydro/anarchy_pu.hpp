@@ -22,16 +22,19 @@
 namespace arena {
 
 struct AnarchyPuPart : PressureEnergyPart {
+  // The two switches copied from the parameters (prepare_force), declared first: they take the
+  // tail padding of PressureEnergyPart (after its bool), not 8 bytes each at the end.
+  bool diffusion_exchange_mode = false;    // SPH.diffusion_conservative_exchange
+  bool pressure_bar_follows_kick = false;  // SPH.pressure_bar_kick: self
   // Persist across steps (docs/physics.md 3.2, "must be kept"). alpha < 0 means "not yet initialised
   // from the parameters" (init_from_ic has no access to them); prepare_force sets it on the first
   // evaluation.
   double alpha = -1;      // viscosity alpha_i
   double alpha_D = 0;     // diffusion alpha_D,i
   double div_v_prev = 0;  // (div v) at the particle's previous prepare_force (eqs. 13-14)
-  // Gradient loop results. v_sig_grad is kept apart from PartCore::v_sig so that no loop reads a
-  // field of pj that the same loop writes for pj.
-  double v_sig_grad = 0;  // max(2 c_i, max_j [c_i + c_j - 3 mu_ij]) over r < H_i
-  double laplace_u = 0;   // 2 sum_j (m_j/rho_j)(u_i - u_j) dW_i/dr / r
+  // Gradient loop results: PartCore::v_sig is its max(2 c_i, max_j [c_i + c_j - 3 mu_ij]) over
+  // r < H_i (the time step's and the force loop's signal velocity; no other loop writes it), and
+  double laplace_u = 0;  // 2 sum_j (m_j/rho_j)(u_i - u_j) dW_i/dr / r
   // Conservative diffusion exchange (SPH.diffusion_conservative_exchange, docs/anarchy_u_change.md):
   // the diffusion rate of the latest force loop (for the drift's prediction of u), the exchange
   // integrated over each pair's common step, applied once at kick2, and the step being closed
@@ -41,13 +44,11 @@ struct AnarchyPuPart : PressureEnergyPart {
   double du_dt_diffusion = 0;
   double diffusion_exchange = 0;
   double diffusion_dt = -1;
-  bool diffusion_exchange_mode = false;
   // SPH.pressure_bar_kick (docs/physics.md 2.4, "P-bar at kick2"): how P-bar, dP-bar/dh and F_i move
   // with the particle's own u, from the density loop's self term: d P-bar / d u_i = (gamma-1) m_i W_ii.
   double P_self_weight = 0;      // (gamma - 1) m_i W(0, h_i)
   double dP_dh_self_weight = 0;  // (gamma - 1) m_i dW(0, h_i)/dh
   double gradh_F_per_dP_dh = 0;  // F_i / (dP-bar/dh): h/(3n) / ((gamma-1)(1 + h/(3n) dn/dh)), 0 when guarded
-  bool pressure_bar_follows_kick = false;
 };
 
 namespace anarchy {
@@ -88,7 +89,7 @@ inline double kernel_gamma_for(const std::string& name) {
   throw InputError("Scheme.kernel '" + name + "' is not a known kernel (anarchy-pu)");
 }
 
-// The switch update of docs/physics.md 2.4, steps 1-6, for a particle whose B, c, v_sig_grad and
+// The switch update of docs/physics.md 2.4, steps 1-6, for a particle whose B, c, v_sig (the gradient loop's) and
 // laplace_u are current. dt is the particle's current (ending) step, 0 on the first evaluation.
 template <class Part>
 void update_switches(Part& p, const Params& params, double dt) {
@@ -99,7 +100,7 @@ void update_switches(Part& p, const Params& params, double dt) {
   p.div_v_prev = p.div_v;
   // 2-3. Shock indicator and local alpha (v_sig^2 / 4: SWIFT's v_sig is a sum of two speeds).
   const double S = H * H * std::max(0.0, -div_v_dot);
-  const double denominator = S + 0.25 * p.v_sig_grad * p.v_sig_grad;
+  const double denominator = S + 0.25 * p.v_sig * p.v_sig;
   const double alpha_loc = denominator > 0 ? params.alpha_max * S / denominator : 0.0;
   // 4. Rise at once, or decay towards alpha_loc on tau = H / (ell c).
   if (alpha_loc > p.alpha)
@@ -110,7 +111,7 @@ void update_switches(Part& p, const Params& params, double dt) {
   p.alpha = std::max(p.alpha, params.alpha_min);
   // 6. Diffusion switch: source beta_D H lap(u)/sqrt(u) (signed), decay at rate v_sig / H.
   const double source = p.u > 0 ? params.diffusion_beta * H * p.laplace_u / std::sqrt(p.u) : 0.0;
-  const double dalpha_D_dt = source - (p.alpha_D - params.diffusion_alpha_min) * p.v_sig_grad * H_inv;
+  const double dalpha_D_dt = source - (p.alpha_D - params.diffusion_alpha_min) * p.v_sig * H_inv;
   p.alpha_D = std::clamp(p.alpha_D + dalpha_D_dt * dt, params.diffusion_alpha_min, params.diffusion_alpha_max);
 }
 
@@ -164,16 +165,18 @@ struct AnarchyPu : PressureEnergy {
   }
   static void after_first_density(Part&) {}
 
-  static void density_reset(Part& p) { pu::density_reset(p); }
-  static void density_self(Part& p, double w0, double dw0_dh) {
-    pu::density_self(p, w0, dw0_dh);
+  using DensitySums = pu::DensitySums;
+  static DensitySums density_begin(Part& p, double w0, double dw0_dh) {
     p.P_self_weight = (hydro_gamma - 1.0) * p.m * w0;
     p.dP_dh_self_weight = (hydro_gamma - 1.0) * p.m * dw0_dh;
+    return pu::density_begin(p, w0, dw0_dh);
   }
-  static void density_pair(Part& pi, const Part& pj, const DensityPair& pair) { pu::density_pair(pi, pj, pair); }
+  static void density_pair(DensitySums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+    pu::density_pair(s, pi, pj, pair);
+  }
   // c from the fresh P-bar and rho now, because the gradient loop (before prepare_force) reads it.
-  static void density_finish(Part& p, const DensityContext& ctx) {
-    pu::density_finish(p, ctx);
+  static void density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) {
+    pu::density_finish(p, s, ctx);
     pu::update_sound_speed(p);
     // pu::density_finish's F_i, per unit of dP-bar/dh (the same guards).
     const double bracket = p.h / (3.0 * ctx.n) * ctx.dn_dh;
@@ -201,9 +204,8 @@ struct AnarchyPu : PressureEnergy {
     s.laplace_u += 2.0 * pj.m_over_rho * (pi.u - pj.u) * pair.Wi.dw_dr * r_inv;  // = 2 m_j / rho_j, exactly
   }
   static void gradient_finish(Part& p, const GradientSums& s) {
-    p.v_sig_grad = s.v_sig_grad;
+    p.v_sig = s.v_sig_grad;
     p.laplace_u = s.laplace_u;
-    p.v_sig = p.v_sig_grad;  // the time-step signal velocity
   }
 
   static void prepare_force(Part& p, const Params& params, double dt_current) {
@@ -237,7 +239,7 @@ struct AnarchyPu : PressureEnergy {
     const double mu = std::min(dvdx, 0.0) * pair.r_inv;
     const double rho_sum_inv = 1.0 / (pi.rho + pj.rho);
     const double v_sig_mean =
-        params.viscosity_pair_speed ? pi.c + pj.c - sph::viscosity_beta * mu : 0.5 * (pi.v_sig_grad + pj.v_sig_grad);
+        params.viscosity_pair_speed ? pi.c + pj.c - sph::viscosity_beta * mu : 0.5 * (pi.v_sig + pj.v_sig);
     const double nu = -0.25 * (pi.alpha + pj.alpha) * (pi.balsara + pj.balsara) * mu * v_sig_mean * rho_sum_inv;
     const double dW_sum = pair.dWi_dr + pair.dWj_dr;
     const double g_mean = 0.5 * dW_sum * pair.r_inv;
@@ -298,9 +300,11 @@ struct AnarchyPu : PressureEnergy {
     // A kick loses at most half of u (docs/physics.md 3.3) and the self term is at most P-bar, so
     // P-bar loses at most half; the bound only guards rounding.
     p.P = std::max(p.P + p.P_self_weight * du, 0.5 * p.P);
+    // F_i follows dP-bar/dh's self term (dP-bar/dh itself is needed nowhere after the density loop),
+    // the product rounded before the sum: so it was while dP-bar/dh was a field, updated beside F_i
+    // in one SIMD add (GCC's SLP), and fused F_i would change in its last bit.
     const double d_dP_dh = p.dP_dh_self_weight * du;
-    p.dP_dh += d_dP_dh;
-    p.gradh_F += p.gradh_F_per_dP_dh * d_dP_dh;
+    p.gradh_F += sph::rounded(p.gradh_F_per_dP_dh * d_dP_dh);
     pu::update_sound_speed(p);
   }
   // Drift: PU's, with the diffusion rate in the prediction of u (exchange mode keeps it apart).
@@ -326,7 +330,7 @@ struct AnarchyPu : PressureEnergy {
         {"LaplacianInternalEnergies", "Laplacian of the internal energy from the gradient loop",
          UnitExponents{0, 0, -2}, 1, [](const Part& p, double* out) { out[0] = p.laplace_u; }},
         {"SignalVelocities", "Signal velocity from the gradient loop", units::velocity, 1,
-         [](const Part& p, double* out) { out[0] = p.v_sig_grad; }},
+         [](const Part& p, double* out) { out[0] = p.v_sig; }},
     };
   }
 };

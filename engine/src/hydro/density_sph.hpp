@@ -72,15 +72,24 @@ struct DensitySph {
     }
   }
 
-  static void density_reset(Part& p) { sph::density_reset(p); }
-  static void density_self(Part& p, double w0, double dw0_dh) { sph::density_self_common(p, w0, dw0_dh); }
-  static void density_pair(Part& pi, const Part& pj, const DensityPair& pair) {
-    sph::density_pair_common(pi, pj, pair);
+  // The density loop's sums (sph::DensitySums) with d rho/dh, which only f_gradh needs.
+  struct DensitySums : sph::DensitySums {
+    double drho_dh = 0;
+  };
+  static DensitySums density_begin(Part& p, double w0, double dw0_dh) {
+    DensitySums s;
+    sph::density_self_common(s, p, w0);
+    s.drho_dh = p.m * dw0_dh;
+    return s;
   }
-  static void density_finish(Part& p, const DensityContext& ctx) {
-    sph::density_finish_common(p);
+  static void density_pair(DensitySums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+    sph::density_pair_common(s, pi, pj, pair);
+    s.drho_dh += pj.m * pair.Wi.dw_dh;
+  }
+  static void density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) {
+    sph::density_finish_common(p, s);
     // Paper eq. 7 with HEAD's guards translated to it (docs/physics.md 1.5).
-    const double bracket = p.h / (3.0 * p.rho) * p.drho_dh;
+    const double bracket = p.h / (3.0 * p.rho) * s.drho_dh;
     p.f_gradh = (ctx.at_h_max || bracket < -0.9999) ? 1.0 : 1.0 / (1.0 + bracket);
   }
 

@@ -15,7 +15,6 @@ namespace arena {
 
 struct PressureEnergyPart : sph::SphPart {
   double u = 0, u_full = 0, du_dt = 0;
-  double dP_dh = 0;                 // d P-bar / dh
   double gradh_F = 0;               // F_i of docs/physics.md 2.3: f_ij = 1 - F_i / (m_j u_j)
   bool pressure_follows_u = false;  // SPH.pressure_bar_drift: u_ratio, copied in prepare_force
 };
@@ -44,36 +43,39 @@ inline Params read_params(ParameterFile& file, double default_alpha, bool defaul
   return params;
 }
 
+// The density loop's sums (sph::DensitySums) with P-bar / (gamma-1) and its h-derivative, which
+// only F_i needs. (rho's h-derivative is not summed: F_i takes the number density's, ctx.dn_dh.)
+struct DensitySums : sph::DensitySums {
+  double P = 0, dP_dh = 0;
+};
 template <class Part>
-void density_reset(Part& p) {
-  sph::density_reset(p);
-  p.P = 0;
-  p.dP_dh = 0;
-}
-template <class Part>
-void density_self(Part& p, double w0, double dw0_dh) {
-  sph::density_self_common(p, w0, dw0_dh);
-  p.P += p.m * p.u * w0;
-  p.dP_dh += p.m * p.u * dw0_dh;
+DensitySums density_begin(const Part& p, double w0, double dw0_dh) {
+  DensitySums s;
+  sph::density_self_common(s, p, w0);
+  s.P = p.m * p.u * w0;
+  s.dP_dh = p.m * p.u * dw0_dh;
+  return s;
 }
 // P-bar of eq. 8 from the neighbours' predicted u.
 template <class Part>
-void density_pair(Part& pi, const Part& pj, const DensityPair& pair) {
-  sph::density_pair_common(pi, pj, pair);
-  pi.P += pj.m * pj.u * pair.Wi.w;
-  pi.dP_dh += pj.m * pj.u * pair.Wi.dw_dh;
+void density_pair(DensitySums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+  sph::density_pair_common(s, pi, pj, pair);
+  s.P += pj.m * pj.u * pair.Wi.w;
+  s.dP_dh += pj.m * pj.u * pair.Wi.dw_dh;
 }
+// Returns d P-bar / dh.
 template <class Part>
-void density_finish(Part& p, const DensityContext& ctx) {
-  sph::density_finish_common(p);
-  p.P *= hydro_gamma - 1.0;
-  p.dP_dh *= hydro_gamma - 1.0;
+double density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) {
+  sph::density_finish_common(p, s);
+  p.P = s.P * (hydro_gamma - 1.0);
+  const double dP_dh = s.dP_dh * (hydro_gamma - 1.0);
   // eq. 10: F_i = (h/(3n)) (gamma-1)^-1 dP/dh / [1 + (h/(3n)) dn/dh], with the guards of 1.5.
   const double bracket = p.h / (3.0 * ctx.n) * ctx.dn_dh;
   if (ctx.at_h_max || bracket < -0.9999)
     p.gradh_F = 0;
   else
-    p.gradh_F = p.h / (3.0 * ctx.n) * p.dP_dh / (hydro_gamma - 1.0) / (1.0 + bracket);
+    p.gradh_F = p.h / (3.0 * ctx.n) * dP_dh / (hydro_gamma - 1.0) / (1.0 + bracket);
+  return dP_dh;
 }
 
 template <class Part>
@@ -145,10 +147,14 @@ struct PressureEnergy {
   static void init_from_ic(Part& p, double u) { p.u = p.u_full = u; }
   static void after_first_density(Part&) {}
 
-  static void density_reset(Part& p) { pu::density_reset(p); }
-  static void density_self(Part& p, double w0, double dw0_dh) { pu::density_self(p, w0, dw0_dh); }
-  static void density_pair(Part& pi, const Part& pj, const DensityPair& pair) { pu::density_pair(pi, pj, pair); }
-  static void density_finish(Part& p, const DensityContext& ctx) { pu::density_finish(p, ctx); }
+  using DensitySums = pu::DensitySums;
+  static DensitySums density_begin(Part& p, double w0, double dw0_dh) { return pu::density_begin(p, w0, dw0_dh); }
+  static void density_pair(DensitySums& s, const Part& pi, const Part& pj, const DensityPair& pair) {
+    pu::density_pair(s, pi, pj, pair);
+  }
+  static void density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) {
+    pu::density_finish(p, s, ctx);
+  }
 
   static void prepare_force(Part& p, const Params& params, double) {
     p.pressure_follows_u = params.pressure_follows_u;

@@ -33,10 +33,18 @@ concept Scheme = requires(typename S::Part& p, const typename S::Part& q, const 
   { S::read_params(file) } -> std::same_as<typename S::Params>;
   S::init_from_ic(p, x);
   S::after_first_density(p);
-  S::density_reset(p);
-  S::density_self(p, x, x);
-  S::density_pair(p, q, dpair);
-  S::density_finish(p, ctx);
+  // The density sums: from the self term in a local object, with the partner, then finished into
+  // the particle (density_begin; the SPH schemes), or in the particle (density_reset, density_self).
+  requires requires(typename S::DensitySums & sums) {
+    { S::density_begin(p, x, x) } -> std::same_as<typename S::DensitySums>;
+    S::density_pair(sums, q, q, dpair);
+    S::density_finish(p, sums, ctx);
+  } || requires {
+    S::density_reset(p);
+    S::density_self(p, x, x);
+    S::density_pair(p, q, dpair);
+    S::density_finish(p, ctx);
+  };
   S::prepare_force(p, params, x);
   S::force_reset(p);
   requires requires { S::force_pair(p, q, fpair, params); } || requires(typename S::InactiveShare & share) {

@@ -13,15 +13,23 @@ namespace arena::sph {
 
 constexpr double viscosity_beta = 3.0;  // const_viscosity_beta
 
-// Fields of every SPH particle on top of the core.
+// Fields of every SPH particle on top of the core. What only the density loop needs while it
+// sums (sum m_j v_ij x grad W_i, d rho/dh, PU's d P-bar/dh) lives in its DensitySums, not here.
 struct SphPart : PartCore {
   double P = 0;        // pressure used by the force (P-bar for PU)
   double c = 0;        // sound speed
   double balsara = 0;  // B_i (alpha premultiplied for the fixed-alpha schemes)
-  double drho_dh = 0;
   double div_v = 0;
   double curl_v = 0;
-  Vec3 curl_sum;  // accumulator of sum m_j v_ij x grad W_i during the density loop
+};
+
+// The density loop's sums over one particle's neighbours (sim/density_loop.hpp keeps them in a
+// local object and hands them to the scheme's density_finish): rho with its self term, the
+// velocity divergence and curl sums. Each scheme's DensitySums extends it with its own.
+struct DensitySums {
+  double rho = 0;
+  double div_v = 0;
+  Vec3 curl;  // sum m_j v_ij x grad W_i
 };
 
 struct ViscosityParams {
@@ -31,40 +39,43 @@ struct ViscosityParams {
   }
 };
 
+// x, rounded to a double where it stands: a product passed through it is not fused into the sum
+// it feeds (-ffp-contract=fast makes a * b + c one rounding). Costs no instruction.
+inline double rounded(double x) {
+#if defined(__x86_64__)
+  asm("" : "+x"(x));
+#else
+  volatile double held = x;
+  x = held;
+#endif
+  return x;
+}
+
 // exp(x) with SWIFT's 4th-order series for small |x| (drift of h and rho).
 inline double drift_factor(double x) {
   if (std::abs(x) < 0.2) return 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x / 24.0)));
   return std::exp(x);
 }
 
-inline void density_reset(SphPart& p) {
-  p.rho = 0;
-  p.drho_dh = 0;
-  p.div_v = 0;
-  p.curl_sum = {};
-}
+// The self term of rho (the sums start from it, as rho = m_i W_ii + sum_j m_j W_ij).
+inline void density_self_common(DensitySums& s, const SphPart& p, double w0) { s.rho = p.m * w0; }
 
-// Accumulates rho, d rho/dh, div v and curl v of i from a gather neighbour j (docs/physics.md 1.5).
-inline void density_pair_common(SphPart& pi, const SphPart& pj, const DensityPair& pair) {
-  pi.rho += pj.m * pair.Wi.w;
-  pi.drho_dh += pj.m * pair.Wi.dw_dh;
+// Accumulates rho, div v and curl v of i from a gather neighbour j (docs/physics.md 1.5).
+inline void density_pair_common(DensitySums& s, const SphPart& pi, const SphPart& pj, const DensityPair& pair) {
+  s.rho += pj.m * pair.Wi.w;
   if (pair.r > 0) {
     const double factor = pj.m * pair.Wi.dw_dr / pair.r;  // grad_i W_i = factor/m_j * dx
     const Vec3 v_ij = pi.v - pj.v;
-    pi.div_v -= factor * dot(v_ij, pair.dx);
-    pi.curl_sum += factor * cross(v_ij, pair.dx);
+    s.div_v -= factor * dot(v_ij, pair.dx);
+    s.curl += factor * cross(v_ij, pair.dx);
   }
 }
 
-inline void density_self_common(SphPart& p, double w0, double dw0_dh) {
-  p.rho += p.m * w0;
-  p.drho_dh += p.m * dw0_dh;
-}
-
-inline void density_finish_common(SphPart& p) {
+inline void density_finish_common(SphPart& p, const DensitySums& s) {
+  p.rho = s.rho;
   const double rho_inv = 1.0 / p.rho;
-  p.div_v *= rho_inv;
-  p.curl_v = norm(p.curl_sum) * rho_inv;
+  p.div_v = s.div_v * rho_inv;
+  p.curl_v = norm(s.curl) * rho_inv;
 }
 
 // Balsara switch (docs/physics.md 2.0): note + 1e-4 c/h, and h not H.

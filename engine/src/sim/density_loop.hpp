@@ -167,9 +167,8 @@ class DensityLoop {
                                           const DensityContext& ctx) {
     // The self term at the h of the neighbours' kernel values (h_max keeps the last densities).
     const double h_inv = 1.0 / (ctx.density_h > 0 ? ctx.density_h : p.h);
-    S::density_reset(p);
     const double w0 = kernels::self_value<K>(h_inv);
-    S::density_self(p, w0, -3.0 * w0 * h_inv);
+    const double dw0_dh = -3.0 * w0 * h_inv;
     thread_local std::vector<std::uint32_t> inside;  // the entries within H, found without a branch
     const std::size_t count = list.size();
     inside.resize(count);
@@ -179,20 +178,32 @@ class DensityLoop {
       inside[pairs] = static_cast<std::uint32_t>(k);
       pairs += w[k] == 0.0 ? 0 : 1;
     }
-    if constexpr (requires { typename S::DensitySums; }) {  // sums in locals, for schemes that need no partner
-      auto sums = S::density_sums_begin(p);
+    if constexpr (requires { S::density_begin(p, w0, dw0_dh); }) {  // SPH: sums in locals, with the partner
+      auto sums = S::density_begin(p, w0, dw0_dh);
       for (std::size_t c = 0; c < pairs; ++c) {
         const std::size_t k = inside[c];
-        S::density_pair(sums, DensityPair{list.separation(k), list.distance(k), list.W(k)});
+        S::density_pair(sums, p, parts[list.neighbour(k)],
+                        DensityPair{list.separation(k), list.distance(k), list.W(k)});
       }
-      S::density_sums_end(p, sums);
+      S::density_finish(p, sums, ctx);
     } else {
-      for (std::size_t c = 0; c < pairs; ++c) {
-        const std::size_t k = inside[c];
-        S::density_pair(p, parts[list.neighbour(k)], DensityPair{list.separation(k), list.distance(k), list.W(k)});
+      S::density_reset(p);
+      S::density_self(p, w0, dw0_dh);
+      if constexpr (requires { typename S::DensitySums; }) {  // sums in locals, for schemes that need no partner
+        auto sums = S::density_sums_begin(p);
+        for (std::size_t c = 0; c < pairs; ++c) {
+          const std::size_t k = inside[c];
+          S::density_pair(sums, DensityPair{list.separation(k), list.distance(k), list.W(k)});
+        }
+        S::density_sums_end(p, sums);
+      } else {
+        for (std::size_t c = 0; c < pairs; ++c) {
+          const std::size_t k = inside[c];
+          S::density_pair(p, parts[list.neighbour(k)], DensityPair{list.separation(k), list.distance(k), list.W(k)});
+        }
       }
+      S::density_finish(p, ctx);
     }
-    S::density_finish(p, ctx);
     return pairs;
   }
 
