@@ -3,6 +3,8 @@
 // test_thread_count.cpp).
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "hydro/density_sph.hpp"
 #include "hydro/pressure_energy.hpp"
 #include "sim_helpers.hpp"
@@ -215,6 +217,40 @@ TYPED_TEST(SchemeTest, LazyDriftAgreesWithDriftingEveryStep) {
     ASSERT_NEAR(lazy.rho, eager.rho, 1e-5 * eager.rho) << "particle " << lazy.id;
     ASSERT_NEAR(lazy.h, eager.h, 1e-5 * eager.h) << "particle " << lazy.id;
   }
+}
+
+// The stepper keeps every particle's bin beside the particles (Stepper::bins(), what the limiter's
+// search reads): it must equal each particle's own time_bin after the t = 0 evaluation and after
+// every step, across tree rebuilds (a new particle order) and the limiter's wake-ups (bins lowered
+// mid-step, outside the active set). The blast of LazyDriftAgreesWithDriftingEveryStep has both.
+TYPED_TEST(SchemeTest, StepperBinsAgreeWithTheParticlesAfterEveryStep) {
+  using S = TypeParam;
+  auto ic = test::lattice(16, 1.0, 1e-4, 0.05, 3);
+  for (std::size_t i = 0; i < ic.x.size(); ++i)
+    if (norm(ic.x[i] - Vec3{0.5, 0.5, 0.5}) < 0.1) ic.u[i] = 10.0;
+  auto config = test::config_for("stepper_bins", 0.05, 1.0);  // long enough to rebuild the tree
+  Simulation<S, Wendland> sim(config, S::read_params(*std::make_unique<ParameterFile>(ParameterFile::from_string(""))),
+                              ic, {});
+  auto expect_bins_agree = [&] {
+    const auto& parts = sim.particles();
+    const auto& bins = sim.stepper().bins();
+    ASSERT_EQ(bins.size(), parts.size());
+    for (std::size_t i = 0; i < parts.size(); ++i)
+      ASSERT_EQ(bins[i], parts[i].time_bin) << "particle " << parts[i].id << " after step " << sim.summary().steps;
+  };
+  sim.initialise();
+  expect_bins_agree();
+  std::uint64_t woken = 0;  // particles whose bin dropped while their step was not ending
+  std::map<std::uint64_t, std::pair<TimeBin, IntegerTime>> before;
+  while (!sim.finished()) {
+    for (const auto& p : sim.particles()) before[p.id] = {p.time_bin, end_of_step(p)};
+    sim.step();
+    expect_bins_agree();
+    for (const auto& p : sim.particles())
+      woken += p.time_bin < before[p.id].first && before[p.id].second != sim.stepper().now();
+  }
+  EXPECT_GT(woken, 0u) << "the scene must wake particles mid-step";
+  EXPECT_GT(sim.summary().tree_rebuilds, 1u) << "the scene must rebuild the tree";
 }
 
 // TimeIntegration.limiter_rule: vsig_ratio (SWIFT@2019; docs/physics.md 3.5; issue 21, item 6).

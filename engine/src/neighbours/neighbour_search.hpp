@@ -357,12 +357,16 @@ class NeighbourSearch {
   }
 
   // ---- the limiter's search -------------------------------------------------------------------
-  // For every particle i of `group` (in tree order) and every j within H_i of it, j != i excluded
-  // only by distance, calls mark(i, j); the j for which it returns true are collected (in no fixed
-  // order). Runs of the group in one leaf share a tree walk; the runs are searched in parallel,
-  // so `mark` must be safe to call concurrently.
-  template <class Mark>
-  std::vector<std::uint32_t> collect_within_support(const std::vector<std::uint32_t>& group, Mark&& mark) const {
+  // For every particle i of `group` (in tree order) and every j within H_i of it whose bins[j]
+  // (a byte per particle, by index) is above above(i), j != i excluded only by distance, calls
+  // mark(i, j); the j for which it returns true are collected (in no fixed order). Runs of the
+  // group in one leaf share a tree walk; a hit leaf whose largest bin is not above above(i) is
+  // skipped whole, the bins before the positions. The runs are searched in parallel, so `mark`
+  // must be safe to call concurrently.
+  template <class Above, class Mark>
+  std::vector<std::uint32_t> collect_within_support(const std::vector<std::uint32_t>& group,
+                                                    const std::vector<TimeBin>& bins, Above&& above,
+                                                    Mark&& mark) const {
     std::vector<std::uint32_t> collected;
     std::vector<std::size_t> run_begin;
     for (std::size_t k = 0; k < group.size(); ++k)
@@ -371,27 +375,42 @@ class NeighbourSearch {
 #pragma omp parallel
     {
       std::vector<LeafHit> hits;
+      std::vector<TimeBin> hit_max;  // per hit: its particles' largest bin
       std::vector<std::uint32_t> marked;
 #pragma omp for schedule(dynamic, 1) nowait
       for (std::size_t g = 0; g < run_begin.size() - 1; ++g) {
         constexpr double inf = std::numeric_limits<double>::infinity();
         Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
         double H_max = 0;
+        TimeBin lowest = std::numeric_limits<TimeBin>::max();  // the smallest above(i) of the run
         for (std::size_t k = run_begin[g]; k < run_begin[g + 1]; ++k) {
           const Vec3& x = positions_[group[k]];
           for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], x[a]), hi[a] = std::max(hi[a], x[a]);
           H_max = std::max(H_max, supports_[group[k]]);
+          lowest = std::min<TimeBin>(lowest, above(group[k]));
         }
         tree_.walk(lo, hi, H_max, WalkKind::gather, hits);
         drop_stale(hits);
+        hit_max.resize(hits.size());
+        std::size_t kept = 0;  // the hits with a particle above the run's lowest floor
+        for (std::size_t h = 0; h < hits.size(); ++h) {
+          const TimeBin top = *std::max_element(bins.begin() + hits[h].begin, bins.begin() + hits[h].end);
+          if (top <= lowest) continue;
+          hits[kept] = hits[h];
+          hit_max[kept++] = top;
+        }
+        hits.resize(kept);
         for (std::size_t k = run_begin[g]; k < run_begin[g + 1]; ++k) {
           const std::uint32_t i = group[k];
           const Vec3& xi = positions_[i];
           const double H = supports_[i];
-          for (const auto& hit : hits) {
-            if (hit.distance2(xi) >= H * H) continue;
+          const TimeBin floor = above(i);
+          for (std::size_t h = 0; h < hits.size(); ++h) {
+            const LeafHit& hit = hits[h];
+            if (hit_max[h] <= floor || hit.distance2(xi) >= H * H) continue;
             for (auto j = hit.begin; j < hit.end; ++j)
-              if (norm2(separation(xi, positions_[j], hit)) < H * H && mark(i, j)) marked.push_back(j);
+              if (bins[j] > floor && norm2(separation(xi, positions_[j], hit)) < H * H && mark(i, j))
+                marked.push_back(j);
           }
         }
       }

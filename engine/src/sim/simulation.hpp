@@ -84,6 +84,7 @@ class Simulation {
 
   std::vector<Part>& particles() { return parts_; }
   const RunSummary& summary() const { return summary_; }
+  const Stepper<S, K>& stepper() const { return stepper_; }
   double time() const { return stepper_.time(); }
   bool finished() const { return stepper_.finished(); }
 

@@ -1,9 +1,9 @@
 #pragma once
 // Stepper<S, K>: the individual time steps of docs/physics.md 3.1-3.7. It owns the integer
-// timeline, each leaf's smallest bin and largest speed, and who is active; it kicks, drifts
-// (the leaves it is given, from each leaf's own tick), chooses the next bins and applies the
-// limiter. The particles and the
-// tree are the caller's.
+// timeline, each leaf's smallest bin and largest speed, every particle's bin beside the particles
+// (bins()), and who is active; it kicks, drifts (the leaves it is given, from each leaf's own
+// tick), chooses the next bins and applies the limiter. The particles and the tree are the
+// caller's.
 #include <omp.h>
 
 #include <algorithm>
@@ -44,12 +44,21 @@ class Stepper {
   const std::vector<std::int32_t>& active_leaves() const { return active_leaves_; }
   const std::vector<std::uint32_t>& active() const { return active_; }
   std::size_t active_count() const { return active_count_; }
+  // Every particle's time bin, by particle index: parts[i].time_bin after index_leaves and after
+  // every open_steps. The limiter's search reads a neighbour's bin here, a byte, where the
+  // particle's own field would load a line of a 400-byte particle for each neighbour it checks.
+  const std::vector<TimeBin>& bins() const { return bins_; }
 
-  // Per leaf its smallest time bin: after every tree build.
+  // Per leaf its smallest time bin, per particle its bin: after every tree build (a new order).
   void index_leaves(const NeighbourTree& tree, const std::vector<Part>& parts) {
+    bins_.resize(parts.size());
+    wake_bins_.assign(parts.size(), 0);
     leaf_min_bin_.assign(tree.nodes().size(), 0);
     leaf_speed_.assign(tree.nodes().size(), 0.0);
-    for (const auto leaf : tree.leaves()) update_leaf_min_bin(tree, parts, leaf);
+    for (const auto leaf : tree.leaves()) {
+      for (auto i = tree.nodes()[leaf].begin; i < tree.nodes()[leaf].end; ++i) bins_[i] = parts[i].time_bin;
+      update_leaf_min_bin(tree, parts, leaf);
+    }
     update_max_speed(tree);
   }
 
@@ -155,7 +164,7 @@ class Stepper {
         first_small = std::min(first_small, k);
         continue;
       }
-      p.time_bin = new_bin(p, dt);
+      p.time_bin = bins_[active[k]] = new_bin(p, dt);
       p.ti_begin = ti_current_;
       global_bin = std::min(global_bin, p.time_bin);
     }
@@ -166,9 +175,10 @@ class Stepper {
                            " below dt_min = " + format_number(config_.dt_min) + " at t = " + format_number(time()));
     }
     std::vector<std::uint32_t> woken;
-    if (config_.global_timestep)
+    if (config_.global_timestep) {
       for (auto& p : parts) p.time_bin = global_bin;
-    else if (config_.timestep_limiter)
+      std::fill(bins_.begin(), bins_.end(), global_bin);
+    } else if (config_.timestep_limiter)
       woken = wake_up_neighbours(parts, search, global_bin, remember);
       // Kick1 opens the new step of the active particles (woken mid-step ones were kicked already).
 #pragma omp parallel for schedule(static)
@@ -205,7 +215,7 @@ class Stepper {
     TimeBin min_bin = max_time_bin;
     double speed2 = 0;
     for (auto i = tree.nodes()[leaf].begin; i < tree.nodes()[leaf].end; ++i) {
-      min_bin = std::min(min_bin, parts[i].time_bin);
+      min_bin = std::min(min_bin, bins_[i]);
       speed2 = std::max(speed2, norm2(parts[i].v_full));
     }
     leaf_min_bin_[leaf] = min_bin;
@@ -247,25 +257,23 @@ class Stepper {
     constexpr double max_v_sig_ratio = 4.1;  // SWIFT@2019 const_limiter_max_v_sig_ratio
     const bool vsig_ratio = config_.limiter_vsig_ratio;
     TimeBin active_max = 0;
-    for (const auto i : active_) active_max = std::max(active_max, parts[i].time_bin);
+    for (const auto i : active_) active_max = std::max(active_max, bins_[i]);
     std::vector<std::uint32_t> candidates;
     for (const auto i : active_) {
-      const Part& p = parts[i];
-      const int ngb_bound = p.max_ngb_bin > 0 ? p.max_ngb_bin + 1 : active_max;
-      if (vsig_ratio || ngb_bound > p.time_bin + 2) candidates.push_back(i);
+      const int ngb_bound = parts[i].max_ngb_bin > 0 ? parts[i].max_ngb_bin + 1 : active_max;
+      if (vsig_ratio || ngb_bound > bins_[i] + 2) candidates.push_back(i);
     }
     if (candidates.empty()) return {};
-    // Each candidate marks the smallest bin it asks of each neighbour (wake_bin; bins are >= 1, so
-    // 0 is no mark); the first mark collects it.
-    auto woken = search.collect_within_support(candidates, [&](std::uint32_t i, std::uint32_t j) {
-      const Part& pi = parts[i];
-      Part& pj = parts[j];
-      const int asked = vsig_ratio ? smallest_bin : pi.time_bin + 2;
-      if (vsig_ratio ? !(pi.v_sig > max_v_sig_ratio * pj.v_sig) || pj.time_bin <= asked : pj.time_bin <= asked)
-        return false;
-      std::atomic_ref<int> wake(pj.wake_bin);
-      int current = wake.load();
-      while ((current == 0 || asked < current) && !wake.compare_exchange_weak(current, asked)) {
+    // Each candidate marks the smallest bin it asks of each neighbour above it (wake_bins_; bins
+    // are >= 1, so 0 is no mark); the first mark collects it. The search reads the bins from
+    // bins_, beside the particles: a neighbour's particle is loaded only for the v_sig rule's test.
+    auto asked = [&](std::uint32_t i) { return vsig_ratio ? smallest_bin : static_cast<TimeBin>(bins_[i] + 2); };
+    auto woken = search.collect_within_support(candidates, bins_, asked, [&](std::uint32_t i, std::uint32_t j) {
+      if (vsig_ratio && !(parts[i].v_sig > max_v_sig_ratio * parts[j].v_sig)) return false;
+      const TimeBin bin = asked(i);
+      std::atomic_ref<TimeBin> wake(wake_bins_[j]);
+      TimeBin current = wake.load();
+      while ((current == 0 || bin < current) && !wake.compare_exchange_weak(current, bin)) {
       }
       return current == 0;  // this thread set the first mark
     });
@@ -274,9 +282,10 @@ class Stepper {
     for (const auto j : woken) {
       Part& p = parts[j];
       remember(j, p);
-      const auto bin = static_cast<TimeBin>(p.wake_bin);
-      p.wake_bin = 0;
+      const TimeBin bin = wake_bins_[j];
+      wake_bins_[j] = 0;
       if (bin >= p.time_bin) continue;
+      bins_[j] = bin;
       if (p.ti_begin == ti_current_) {
         p.time_bin = bin;
         continue;
@@ -319,6 +328,8 @@ class Stepper {
   double max_speed_ = 0;
   std::vector<double> leaf_speed_;     // per node index; meaningful for leaves
   std::vector<TimeBin> leaf_min_bin_;  // per node index; meaningful for leaves
+  std::vector<TimeBin> bins_;          // per particle: its time_bin (bins())
+  std::vector<TimeBin> wake_bins_;     // per particle: the limiter's mark (0 = none) during open_steps
   std::vector<std::int32_t> active_leaves_;
   std::vector<std::uint32_t> active_;
   std::size_t active_count_ = 0;
