@@ -80,9 +80,17 @@ void density_loop(Cloud& c) {
   }
 }
 
-// Sets the primitives from a field phi_k(x) (k = 0 rho, 1-3 w, 4 P) and runs the gradient loop.
+// Params without the cell limiter: the gradients as the sums give them.
+Params unlimited() {
+  Params params;
+  params.cell_limiter = false;
+  return params;
+}
+
+// Sets the primitives from a field phi_k(x) (k = 0 rho, 1-3 w, 4 P) and runs the gradient loop
+// (with the cell limiter when `params` say so).
 template <class Field>
-void gradient_loop(Cloud& c, Field&& field) {
+void gradient_loop(Cloud& c, Field&& field, const Params& params) {
   for (auto& p : c.parts) {
     p.rho = field(p.x, 0);
     p.w = {field(p.x, 1), field(p.x, 2), field(p.x, 3)};
@@ -94,7 +102,7 @@ void gradient_loop(Cloud& c, Field&& field) {
     for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair& pair) {
       GizmoMfm::gradient_pair(sums, p, GizmoMfm::gradient_source(pj), pair);
     });
-    GizmoMfm::gradient_finish(p, sums);
+    GizmoMfm::gradient_finish(p, sums, params);
   }
 }
 
@@ -147,7 +155,7 @@ ConservedTotals totals_of_ic(const InitialConditions& ic) {
 TEST(GizmoGradients, ExactForLinearFieldsOnJitteredLattice) {
   auto cloud = jittered_cloud(12, 0.2, 5);
   density_loop(cloud);
-  gradient_loop(cloud, linear_field);
+  gradient_loop(cloud, linear_field, unlimited());
   int checked = 0;
   for (std::size_t i = 0; i < cloud.parts.size(); ++i) {
     if (!cloud.interior[i]) continue;
@@ -165,7 +173,7 @@ TEST(GizmoGradients, SphFallbackWhenIllBehaved) {
   auto cloud = jittered_cloud(12, 0.2, 5);
   density_loop(cloud);
   for (auto& p : cloud.parts) p.w_corr = 0.45;  // as after 7 reductions
-  gradient_loop(cloud, linear_field);
+  gradient_loop(cloud, linear_field, unlimited());
   for (std::size_t i = 0; i < cloud.parts.size(); ++i) {
     if (!cloud.interior[i]) continue;
     const auto& p = cloud.parts[i];
@@ -201,32 +209,42 @@ double rough_field(const Vec3& x, int k) {
   return (k == 0 || k == 4) ? step + 0.3 * std::sin(40.0 * x.y + k) : std::sin(25.0 * x.z + 3.0 * k) * step;
 }
 
-// Reconstructed values phi_i + grad phi_i . (x_j - x_i) at each gather neighbour j.
+// Reconstructed values phi_i + grad phi_i . (x_j - x_i) at each gather neighbour j, with the
+// extrema of phi_k over those neighbours (found here by brute force: the gradient loop keeps none).
 template <class Check>
 void for_each_reconstruction(Cloud& c, Check&& check) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < c.parts.size(); ++i) {
     const GizmoPart& pi = c.parts[i];
+    std::array<double, n_primitives> lo, hi;
+    lo.fill(inf), hi.fill(-inf);
+    for_each_gather_pair(c, i, [&](const GizmoPart& pj, const DensityPair&) {
+      for (int k = 0; k < n_primitives; ++k)
+        lo[k] = std::min(lo[k], primitive(pj, k)), hi[k] = std::max(hi[k], primitive(pj, k));
+    });
     for_each_gather_pair(c, i, [&](const GizmoPart&, const DensityPair& pair) {
-      for (int k = 0; k < n_primitives; ++k) check(pi, k, primitive(pi, k) - dot(pi.gradient[k], pair.dx));
+      for (int k = 0; k < n_primitives; ++k)
+        check(pi, k, primitive(pi, k) - dot(pi.gradient[k], pair.dx), lo[k], hi[k]);
     });
   }
 }
 }  // namespace
 
+// The gradient loop ends with the cell limiter: every reconstruction at a neighbour lies within
+// the neighbours' extrema (and i's own value with limiter_include_self).
 TEST(GizmoCellLimiter, ReconstructionStaysWithinNeighbourExtrema) {
   for (bool include_self : {false, true}) {
     auto cloud = jittered_cloud(10, 0.2, 7);
     density_loop(cloud);
-    gradient_loop(cloud, rough_field);
     Params params;
     params.limiter_include_self = include_self;
-    for (auto& p : cloud.parts) GizmoMfm::prepare_force(p, params, 0.0);
+    gradient_loop(cloud, rough_field, params);
     int checked = 0;
-    for_each_reconstruction(cloud, [&](const GizmoPart& p, int k, double value) {
+    for_each_reconstruction(cloud, [&](const GizmoPart& p, int k, double value, double phi_min, double phi_max) {
       const double phi = primitive(p, k);
-      const bool extremum = phi < p.phi_min[k] || phi > p.phi_max[k];
+      const bool extremum = phi < phi_min || phi > phi_max;
       if (extremum && !include_self) return;  // alpha < 0 there, tested below
-      const double lo = std::min(p.phi_min[k], phi), hi = std::max(p.phi_max[k], phi);
+      const double lo = std::min(phi_min, phi), hi = std::max(phi_max, phi);
       const double tol = 1e-12 * (1 + std::abs(phi));
       ASSERT_GE(value, lo - tol) << "field " << k << " include_self " << include_self;
       ASSERT_LE(value, hi + tol) << "field " << k << " include_self " << include_self;
@@ -234,6 +252,15 @@ TEST(GizmoCellLimiter, ReconstructionStaysWithinNeighbourExtrema) {
     });
     EXPECT_GT(checked, 10000);
   }
+  // Without the limiter the rough field's reconstructions overshoot.
+  auto cloud = jittered_cloud(10, 0.2, 7);
+  density_loop(cloud);
+  gradient_loop(cloud, rough_field, unlimited());
+  int overshoots = 0;
+  for_each_reconstruction(cloud, [&](const GizmoPart&, int, double value, double phi_min, double phi_max) {
+    overshoots += value < phi_min || value > phi_max;
+  });
+  EXPECT_GT(overshoots, 100);
 }
 
 TEST(GizmoCellLimiter, AlphaRules) {
@@ -294,7 +321,7 @@ namespace {
 Cloud flux_ready_cloud(unsigned seed, const Params& params) {
   auto cloud = jittered_cloud(10, 0.2, seed);
   density_loop(cloud);
-  gradient_loop(cloud, rough_field);
+  gradient_loop(cloud, rough_field, params);
   for (auto& p : cloud.parts) {
     // Particle and fluid velocities differ by a non-uniform field, so that a term using the
     // wrong one of the two shows in the batch-against-pairs comparison.
@@ -332,7 +359,8 @@ void check_h_rate_follows_particles() {
   Params params;
   auto cloud = jittered_cloud(10, 0.05, 21);
   density_loop(cloud);
-  gradient_loop(cloud, [](const Vec3&, int k) { return k == 0 || k == 4 ? 1.0 : 0.0; });
+  gradient_loop(
+      cloud, [](const Vec3&, int k) { return k == 0 || k == 4 ? 1.0 : 0.0; }, params);
   const double a = 0.3;
   const Vec3 c{0.5, 0.5, 0.5};
   for (auto& p : cloud.parts) {
@@ -449,7 +477,7 @@ void check_batch_against_pairs(const Params& params) {
   const GizmoPart pi0 = cloud.parts[i];
 
   GizmoPart by_pairs = pi0, by_batch = pi0;
-  std::vector<FluxShare> shares_pairs(cloud.parts.size()), shares_batch(cloud.parts.size());
+  std::vector<typename S::PairShare> shares_pairs(cloud.parts.size()), shares_batch(cloud.parts.size());
   std::vector<typename S::ForceSource> sources;
   for (const auto& p : cloud.parts) sources.push_back(S::force_source(p));
   ForcePairBatch batch;
@@ -492,11 +520,11 @@ void check_batch_against_pairs(const Params& params) {
   }
   int shared = 0;
   for (const std::size_t j : partners) {
-    const FluxShare &x = shares_batch[j], &y = shares_pairs[j];
+    const auto &x = shares_batch[j], &y = shares_pairs[j];
     shared += y.dE != 0;
     expect_close(x.v_sig, y.v_sig, std::abs(y.v_sig), "share v_sig");
     expect_close(x.dh, y.dh, std::abs(y.dh), "share dh");
-    expect_close(x.dm, y.dm, std::abs(y.dm), "share dm");
+    if constexpr (S::has_mass_flux) expect_close(x.dm, y.dm, std::abs(y.dm), "share dm");
     expect_close(x.dE, y.dE, std::abs(y.dE), "share dE");
     for (int a = 0; a < 3; ++a) expect_close(x.dp[a], y.dp[a], norm(y.dp), "share dp");
   }

@@ -112,9 +112,10 @@ class DensityLoop {
   }
 
   // The gradient sums of the active particles over the neighbours the density loop kept (after
-  // the refit that follows the h solve).
+  // the refit that follows the h solve). `params`: for a scheme whose gradient_finish takes them
+  // (GIZMO's cell limiter).
   void gradient(std::vector<Part>& parts, const Search& search, const Stepper<S, K>& stepper,
-                RunSummary& summary) requires S::has_gradient_loop {
+                const typename S::Params& params, RunSummary& summary) requires S::has_gradient_loop {
     const auto start = omp_get_wtime();
     const auto& leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
@@ -154,7 +155,10 @@ class DensityLoop {
               for (int k = 0; k < m; ++k)
                 S::gradient_pair(sums, pi, S::gradient_source(parts[neighbours[first + k]]), columns.pair(k));
           }
-          S::gradient_finish(pi, sums);
+          if constexpr (requires { S::gradient_finish(pi, sums, params); })
+            S::gradient_finish(pi, sums, params);
+          else
+            S::gradient_finish(pi, sums);
         }
       }
     }

@@ -287,7 +287,7 @@ class Simulation {
   void force_stage() {
     search_.refit(parts_, true);  // supports changed in the h solve; the partners' state for the force loop
     search_.choose_source(1.0, stepper_.active_count(), summary_);
-    if constexpr (S::has_gradient_loop) density_.gradient(parts_, search_, stepper_, summary_);
+    if constexpr (S::has_gradient_loop) density_.gradient(parts_, search_, stepper_, params_, summary_);
     force_.run(parts_, search_, stepper_, params_, summary_);
     if (gravity_) {
       const auto start = omp_get_wtime();

@@ -16,6 +16,7 @@
 #include "core/particle.hpp"
 #include "hydro/force_pair_batch.hpp"
 #include "hydro/gizmo/riemann_hllc.hpp"
+#include "hydro/gizmo/slope_limiters.hpp"
 #include "hydro/pair_geometry.hpp"
 
 namespace arena::gizmo {
@@ -110,11 +111,11 @@ struct GizmoPart : PartCore {
   Mat3 B;
   double condition = 0;
   double w_corr = 1;
-  // Gradients of the primitives and the cell-limiter data.
+  // Gradients of the primitives, limited by the cell limiter as the gradient loop ends (the
+  // neighbour extrema it needs are not kept: 88 bytes per particle less).
   std::array<Vec3, n_primitives> gradient{};
-  std::array<double, n_primitives> phi_min{}, phi_max{};
-  double r_max = 0;
-  // Flux rates from the latest force loop (2019 scheme). v_max is PartCore::v_sig.
+  // Flux rates from the latest force loop (2019 scheme; zero in the conservative exchange, which
+  // keeps its time-integrated fluxes below instead). v_max is PartCore::v_sig.
   double dm_dt = 0;
   Vec3 dp_dt;
   double dE_dt = 0;
@@ -341,17 +342,21 @@ inline void gradient_pair(GradientSums& s, const GizmoPart& pi, const GradientSo
 
 // B g with the multiply-adds GCC 12 formed in scalar code when the sums were Vec3s (the lanes would
 // let it group them otherwise): (B_a1 g_y + B_a0 g_x) + B_a2 g_z, the first product rounded.
-inline void gradient_finish(GizmoPart& p, const GradientSums& s) {
+// Then the cell limiter (Gizmo.cell_limiter) with the neighbour extrema of the sums: it needs
+// only i's own data, and nothing changes i's primitives before its force loop.
+inline void gradient_finish(GizmoPart& p, const GradientSums& s, const Params& params) {
   const bool matrix = well_behaved(p);
   const auto& B = p.B;
   auto row = [&](int a, int k) { return madd(B(a, 2), s.gz[k], madd(B(a, 0), s.gx[k], B(a, 1) * s.gy[k])); };
   for (int k = 0; k < n_primitives; ++k) {
     const Vec3 gradient{s.gx[k], s.gy[k], s.gz[k]};
     p.gradient[k] = matrix ? Vec3{row(0, k), row(1, k), row(2, k)} : p.volume * gradient;
-    p.phi_min[k] = s.phi_min[k];
-    p.phi_max[k] = s.phi_max[k];
+    if (!params.cell_limiter) continue;
+    const double phi = primitive(p, k);
+    double lo = s.phi_min[k], hi = s.phi_max[k];
+    if (params.limiter_include_self) lo = std::min(lo, phi), hi = std::max(hi, phi);
+    limit_cell_gradient(p.gradient[k], phi, lo, hi, s.r_max);
   }
-  p.r_max = s.r_max;
 }
 
 }  // namespace arena::gizmo

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "hydro/gizmo/gizmo_common.hpp"
 #include "hydro/gizmo/slope_limiters.hpp"
@@ -69,18 +70,24 @@ inline double thermal_energy_flux(const Flux& F, const Vec3& u) {
 
 // What active partners' evaluations left for a particle (the flux is antisymmetric: A_ji = -A_ij
 // swaps the Riemann states, so one solve serves both sides). Sums over pairs, added to the
-// particle's own rates by receive_flux.
+// particle's own rates by receive_flux. The conservative exchange keeps no rates (its kick and
+// drift read none), so there dm, dp and dE hold the fluxes integrated over min(dt_i, dt_j), also
+// for inactive partners (flux_pair's idle_share). One per particle and work block of the force
+// loop, whose touched pages were GIZMO's largest holder of memory at Sod 73 728 particles: MFM's
+// (no mass flux) is 48 bytes, MFV's 80 (120 with the exchange's own fields before).
 struct FluxShare {
-  double v_sig = 0;       // largest pair signal speed
-  double dh = 0;          // h-rate terms, before end_force's h/3
-  double dm = 0;          // + F_m
-  Vec3 dp;                // + F_p
-  double dE = 0;          // + (F_E - u.F_p + |u|^2 F_m / 2)
-  Vec3 mass_flux_dx;      // + F_m x_ij (MFV gravity work term)
-  double exchange_m = 0;  // conservative exchange: the same, times min(dt_i, dt_j)
-  Vec3 exchange_p;
-  double exchange_E = 0;
+  double v_sig = 0;  // largest pair signal speed
+  double dh = 0;     // h-rate terms, before end_force's h/3
+  Vec3 dp;           // + F_p
+  double dE = 0;     // + (F_E - u.F_p + |u|^2 F_m / 2)
 };
+struct MassFluxShare : FluxShare {
+  double dm = 0;      // + F_m
+  Vec3 mass_flux_dx;  // + F_m x_ij (MFV gravity work term; a rate in both modes)
+};
+template <class Policy>
+using FluxShareOf = std::conditional_t<Policy::mass_flux, MassFluxShare, FluxShare>;
+static_assert(sizeof(FluxShare) == 48 && sizeof(MassFluxShare) == 80);
 
 // The flux pair for i and, when `share` is given (j active), j's part of it, added to `share`. Policy supplies
 // the Riemann flux, whether mass flows (MFV) and the velocity u of the energy conversion
@@ -89,7 +96,7 @@ struct FluxShare {
 // (receive_exchange); without it, an inactive j gets nothing (a one-sided evaluation).
 template <class Policy>
 void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const Params& params,
-               FluxShare* share = nullptr, FluxShare* idle_share = nullptr) {
+               FluxShareOf<Policy>* share = nullptr, FluxShareOf<Policy>* idle_share = nullptr) {
   // 1. Signal speed for the time step.
   const double c_sum = (pi.rho > 0 && pj.rho > 0) ? pi.c + pj.c : 0.0;
   const double w_dot_dx = dot(pi.w - pj.w, pair.dx);
@@ -131,61 +138,67 @@ void flux_pair(GizmoPart& pi, const GizmoPart& pj, const ForcePair& pair, const 
   const Vec3& u_i = Policy::mass_flux ? pi.w : pi.v;
   const Vec3& u_j = Policy::mass_flux ? pj.w : pj.v;
   const double dE_i = thermal_energy_flux(F, u_i);
-  pi.dm_dt -= F.mass;
-  pi.dp_dt -= F.momentum;
-  pi.dE_dt -= dE_i;
-  if constexpr (Policy::mass_flux) pi.mass_flux_dx += F.mass * pair.dx;
   const double dE_j = share ? thermal_energy_flux(F, u_j) : 0.0;
-  if (share) {
-    share->dm += F.mass;
-    share->dp += F.momentum;
-    share->dE += dE_j;
-    if constexpr (Policy::mass_flux) share->mass_flux_dx += F.mass * pair.dx;
+  if constexpr (Policy::mass_flux) {
+    pi.mass_flux_dx += F.mass * pair.dx;
+    if (share) share->mass_flux_dx += F.mass * pair.dx;
+  }
+  if (!params.conservative_flux_exchange) {
+    pi.dm_dt -= F.mass;
+    pi.dp_dt -= F.momentum;
+    pi.dE_dt -= dE_i;
+    if (share) {
+      if constexpr (Policy::mass_flux) share->dm += F.mass;
+      share->dp += F.momentum;
+      share->dE += dE_j;
+    }
+    return;
   }
 
   // HEAD conservative exchange: integrate over min(dt_i, dt_j) and give an inactive j its share.
-  if (params.conservative_flux_exchange) {
-    const bool j_active = pj.flux_dt >= 0;
-    const double dt = j_active ? std::min(pi.flux_dt, pj.flux_dt) : pi.flux_dt;
-    pi.exchange_m -= F.mass * dt;
-    for (int a = 0; a < 3; ++a) pi.exchange_p[a] -= F.momentum[a] * dt;
-    pi.exchange_E -= dE_i * dt;
-    if (share) {
-      share->exchange_m += F.mass * dt;
-      share->exchange_p += F.momentum * dt;
-      share->exchange_E += dE_j * dt;
-    }
-    if (!j_active && dt != 0 && idle_share) {
-      if constexpr (Policy::mass_flux) idle_share->exchange_m += F.mass * dt;
-      idle_share->exchange_p += F.momentum * dt;
-      idle_share->exchange_E += thermal_energy_flux(F, u_j) * dt;
-    }
+  const bool j_active = pj.flux_dt >= 0;
+  const double dt = j_active ? std::min(pi.flux_dt, pj.flux_dt) : pi.flux_dt;
+  if constexpr (Policy::mass_flux) pi.exchange_m -= F.mass * dt;
+  for (int a = 0; a < 3; ++a) pi.exchange_p[a] -= F.momentum[a] * dt;
+  pi.exchange_E -= dE_i * dt;
+  if (share) {
+    if constexpr (Policy::mass_flux) share->dm += F.mass * dt;
+    share->dp += F.momentum * dt;
+    share->dE += dE_j * dt;
+  }
+  if (!j_active && dt != 0 && idle_share) {
+    if constexpr (Policy::mass_flux) idle_share->dm += F.mass * dt;
+    idle_share->dp += F.momentum * dt;
+    idle_share->dE += thermal_energy_flux(F, u_j) * dt;
   }
 }
 
-// Adds what the partners left to a particle's rates and clears the share for the next loop.
+// Adds what the partners left to a particle's rates (or to its exchanged sums) and clears the
+// share for the next loop.
 template <class Policy>
-void receive_flux(GizmoPart& p, FluxShare& share) {
+void receive_flux(GizmoPart& p, FluxShareOf<Policy>& share) {
   p.v_sig = std::max(p.v_sig, share.v_sig);
   p.dh_dt -= share.dh;
-  p.dm_dt += share.dm;
-  p.dp_dt += share.dp;
-  p.dE_dt += share.dE;
   if constexpr (Policy::mass_flux) p.mass_flux_dx += share.mass_flux_dx;
   if (p.exchange_mode) {
-    p.exchange_m += share.exchange_m;
-    for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.exchange_p[a];
-    p.exchange_E += share.exchange_E;
+    if constexpr (Policy::mass_flux) p.exchange_m += share.dm;
+    for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.dp[a];
+    p.exchange_E += share.dE;
+  } else {
+    if constexpr (Policy::mass_flux) p.dm_dt += share.dm;
+    p.dp_dt += share.dp;
+    p.dE_dt += share.dE;
   }
   share = {};
 }
 
 // An inactive particle's part of the conservative exchange (flux_pair's idle_share), added to the
 // sums its kick2 applies; the share is cleared for the next loop.
-inline void receive_exchange(GizmoPart& p, FluxShare& share) {
-  p.exchange_m += share.exchange_m;
-  for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.exchange_p[a];
-  p.exchange_E += share.exchange_E;
+template <class Policy>
+void receive_exchange(GizmoPart& p, FluxShareOf<Policy>& share) {
+  if constexpr (Policy::mass_flux) p.exchange_m += share.dm;
+  for (int a = 0; a < 3; ++a) p.exchange_p[a] += share.dp[a];
+  p.exchange_E += share.dE;
   share = {};
 }
 

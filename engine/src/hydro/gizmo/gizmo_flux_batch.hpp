@@ -45,11 +45,11 @@ inline FluxSource flux_source(const GizmoPart& p) {
 // `sources` holds flux_source() of every particle (`parts`), as the force loop began.
 template <class Policy>
 void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources, const ForcePairBatch& b,
-                const Params& params, FluxShare* shares) {
+                const Params& params, FluxShareOf<Policy>* shares) {
   const int n = b.n;
   if (params.conservative_flux_exchange) {
     for (int k = 0; k < n; ++k) {
-      FluxShare* share = &shares[b.j[k]];
+      FluxShareOf<Policy>* share = &shares[b.j[k]];
       flux_pair<Policy>(pi, parts[b.j[k]], b.pair(k), params, b.both[k] ? share : nullptr, b.both[k] ? nullptr : share);
     }
     return;
@@ -265,7 +265,7 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
   };
   Sums sum = load(pi);
   for (int k = 0; k < n; ++k) {
-    FluxShare* share = b.both[k] ? &shares[b.j[k]] : nullptr;
+    FluxShareOf<Policy>* share = b.both[k] ? &shares[b.j[k]] : nullptr;
     const double result = o_result[k];
     if (result == lane_scalar) {
       store(sum, pi);
@@ -287,7 +287,7 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
     const Vec3 mass_flux_dx = o_Fm[k] * Vec3{b.dx[k], b.dy[k], b.dz[k]};
     if constexpr (Policy::mass_flux) sum.mass_flux_dx += mass_flux_dx;
     if (share) {
-      share->dm += o_Fm[k];
+      if constexpr (Policy::mass_flux) share->dm += o_Fm[k];
       share->dp += Fp;
       share->dE += o_dEj[k];
       if constexpr (Policy::mass_flux) share->mass_flux_dx += mass_flux_dx;

@@ -70,19 +70,15 @@ struct GizmoScheme {
   static void gradient_pair(GradientSums& s, const Part& pi, const GradientSource& pj, const DensityPair& pair) {
     gizmo::gradient_pair(s, pi, pj, pair);
   }
-  static void gradient_finish(Part& p, const GradientSums& s) { gizmo::gradient_finish(p, s); }
+  // (with the cell limiter)
+  static void gradient_finish(Part& p, const GradientSums& s, const Params& params) {
+    gizmo::gradient_finish(p, s, params);
+  }
 
   // ---- force (flux) loop ---------------------------------------------------------------------
-  // The cell limiter runs here (it needs only i's own data and the parameters); then the rates
-  // are zeroed. dt_current is the step being closed (0 at the initial evaluation).
+  // The rates are zeroed (the cell limiter ran at the end of the gradient loop). dt_current is
+  // the step being closed (0 at the initial evaluation).
   static void prepare_force(Part& p, const Params& params, double dt_current) {
-    if (params.cell_limiter)
-      for (int k = 0; k < n_primitives; ++k) {
-        const double phi = primitive(p, k);
-        double lo = p.phi_min[k], hi = p.phi_max[k];
-        if (params.limiter_include_self) lo = std::min(lo, phi), hi = std::max(hi, phi);
-        limit_cell_gradient(p.gradient[k], phi, lo, hi, p.r_max);
-      }
     p.energy_conversion = params.energy_conversion;
     if (params.energy_conversion == EnergyConversion::predicted) p.u_predicted = predicted_velocity(p, dt_current);
     p.dm_dt = 0;
@@ -101,7 +97,7 @@ struct GizmoScheme {
   }
   // The flux is antisymmetric: the engine evaluates a pair of two active particles once and
   // collects j's share (Simulation::symmetric_force_stage).
-  using PairShare = FluxShare;
+  using PairShare = FluxShareOf<Policy>;
   static void force_pair_both(Part& pi, const Part& pj, const ForcePair& pair, const Params& params,
                               PairShare& share_j) {
     flux_pair<Policy>(pi, pj, pair, params, &share_j);
@@ -118,7 +114,7 @@ struct GizmoScheme {
   // The conservative exchange also leaves inactive partners their share (the force loop's
   // blocks, taken in block order: the same bits at any thread count up to 8).
   static bool shares_to_inactive(const Params& params) { return params.conservative_flux_exchange; }
-  static void receive_inactive(Part& p, PairShare& share) { receive_exchange(p, share); }
+  static void receive_inactive(Part& p, PairShare& share) { receive_exchange<Policy>(p, share); }
   // a_hydro stays zero: the flux rates live in dp_dt, and the gravity time step (docs/physics.md 4,
   // sqrt(2 eta eps / |a_grav + a_hydro|)) must see gravity alone for GIZMO, as in SWIFT, whose
   // GIZMO parts carry no hydro acceleration into gravity_compute_timestep_self. Counting dp/dt / m
