@@ -478,13 +478,11 @@ void check_batch_against_pairs(const Params& params) {
 
   GizmoPart by_pairs = pi0, by_batch = pi0;
   std::vector<typename S::PairShare> shares_pairs(cloud.parts.size()), shares_batch(cloud.parts.size());
-  std::vector<typename S::ForceSource> sources;
-  for (const auto& p : cloud.parts) sources.push_back(S::force_source(p));
   ForcePairBatch batch;
   const double hi_inv = 1.0 / pi0.h, Hi = Wendland::gamma * pi0.h;
   auto flush = [&] {
     batch.geometry<Wendland>(hi_inv, Hi * Hi);
-    S::force_batch(by_batch, cloud.parts.data(), sources.data(), batch, params, shares_batch.data());
+    S::force_batch(by_batch, cloud.parts.data(), nullptr, batch, params, shares_batch.data());
     batch.n = 0;
   };
   for (std::size_t k = 0; k < partners.size(); ++k) {

@@ -21,6 +21,7 @@
 #include <atomic>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -256,7 +257,7 @@ class ForceLoop {
     const auto& active_leaves = stepper.active_leaves();
     const auto& nodes = search.tree().nodes();
     const std::size_t leaves = active_leaves.size();
-    fill_symmetric_sources(parts, search, stepper);
+    if constexpr (!std::is_same_v<ForceSourceOf<S>, NoSource>) fill_symmetric_sources(parts, search, stepper);
     std::uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
     {
@@ -299,6 +300,7 @@ class ForceLoop {
     return pairs;
   }
 
+  // (A symmetric scheme without a ForceSource reads its partners in place: GIZMO.)
   // The sources of every particle a symmetric pair can read: all of them while the lists are in
   // use (a quarter or more of the particles active), else those of the leaves that the active
   // leaves' symmetric walks hit (the walks for_block_particles makes again), since partners lie

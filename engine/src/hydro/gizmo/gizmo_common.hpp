@@ -97,23 +97,26 @@ enum class EnergyConversion : std::uint8_t {
 constexpr int n_primitives = 5;
 
 struct GizmoPart : PartCore {
-  // Conserved Q = (m, p, E); m is PartCore::m, E the total thermal energy m u.
-  Vec3 momentum;
-  double energy = 0;
+  // What the flux loop's lanes read of a partner (gizmo_flux_batch.hpp), together from the start of
+  // a cache line: with PartCore's v, m, h and rho that is six lines, read in place. (A packed copy
+  // of them per particle, five lines, was 320 bytes per particle at the peak of memory.)
   // Primitives W = (rho, w, P); rho is PartCore::rho. c = sqrt(gamma P / rho).
-  Vec3 w;
+  alignas(64) Vec3 w;
   double P = 0;
   double c = 0;
   // Geometry from the density loop. B holds the sums of E_i while the loop adds them up and E_i^-1
   // once density_finish has inverted it: E itself is not kept (72 bytes per particle less).
   double volume = 0;
-  double kernel_sum = 0;  // V^-1 accumulator
-  Mat3 B;
-  double condition = 0;
   double w_corr = 1;
+  Mat3 B;
   // Gradients of the primitives, limited by the cell limiter as the gradient loop ends (the
   // neighbour extrema it needs are not kept: 88 bytes per particle less).
   std::array<Vec3, n_primitives> gradient{};
+  // Conserved Q = (m, p, E); m is PartCore::m, E the total thermal energy m u.
+  Vec3 momentum;
+  double energy = 0;
+  double kernel_sum = 0;  // V^-1 accumulator
+  double condition = 0;
   // Flux rates from the latest force loop (2019 scheme; zero in the conservative exchange, which
   // keeps its time-integrated fluxes below instead). v_max is PartCore::v_sig.
   double dm_dt = 0;

@@ -21,31 +21,10 @@ namespace arena::gizmo {
 // (held as doubles, so that every column of the lanes has one width)
 constexpr double lane_flux = 0, lane_no_face = 1, lane_scalar = 2;
 
-// What the lanes read of a partner, packed per particle before the force loop: five cache lines
-// instead of about eight scattered over the particle.
-struct alignas(64) FluxSource {
-  double prim[n_primitives], grad[n_primitives][3], B[9], v[3];
-  double c, m, h, volume, well;
-};
-static_assert(sizeof(FluxSource) == 5 * 64);
-
-inline FluxSource flux_source(const GizmoPart& p) {
-  FluxSource s;
-  for (int q = 0; q < n_primitives; ++q) {
-    s.prim[q] = primitive(p, q);
-    for (int a = 0; a < 3; ++a) s.grad[q][a] = p.gradient[q][a];
-  }
-  for (int e = 0; e < 9; ++e) s.B[e] = p.B.a[e];
-  for (int a = 0; a < 3; ++a) s.v[a] = p.v[a];
-  s.c = p.c, s.m = p.m, s.h = p.h, s.volume = p.volume;
-  s.well = well_behaved(p) ? 1.0 : 0.0;
-  return s;
-}
-
-// `sources` holds flux_source() of every particle (`parts`), as the force loop began.
+// The partners are read in place from `parts` (GizmoPart's first cache lines after PartCore).
 template <class Policy>
-void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources, const ForcePairBatch& b,
-                const Params& params, FluxShareOf<Policy>* shares) {
+void flux_batch(GizmoPart& pi, const GizmoPart* parts, const ForcePairBatch& b, const Params& params,
+                FluxShareOf<Policy>* shares) {
   const int n = b.n;
   if (params.conservative_flux_exchange) {
     for (int k = 0; k < n; ++k) {
@@ -61,15 +40,14 @@ void flux_batch(GizmoPart& pi, const GizmoPart* parts, const FluxSource* sources
   alignas(64) double prim[n_primitives][C], grad[n_primitives][3][C], Bj[9][C];
   alignas(64) double vj[3][C], cj[C], mj[C], hj[C], Vj[C], well_j[C];
   for (int k = 0; k < n; ++k) {
-    const FluxSource& pj = sources[b.j[k]];
-    for (int q = 0; q < n_primitives; ++q) {
-      prim[q][k] = pj.prim[q];
-      for (int a = 0; a < 3; ++a) grad[q][a][k] = pj.grad[q][a];
-    }
-    for (int e = 0; e < 9; ++e) Bj[e][k] = pj.B[e];
+    const GizmoPart& pj = parts[b.j[k]];
+    prim[0][k] = pj.rho, prim[1][k] = pj.w.x, prim[2][k] = pj.w.y, prim[3][k] = pj.w.z, prim[4][k] = pj.P;
+    for (int q = 0; q < n_primitives; ++q)
+      for (int a = 0; a < 3; ++a) grad[q][a][k] = pj.gradient[q][a];
+    for (int e = 0; e < 9; ++e) Bj[e][k] = pj.B.a[e];
     for (int a = 0; a < 3; ++a) vj[a][k] = pj.v[a];
     cj[k] = pj.c, mj[k] = pj.m, hj[k] = pj.h, Vj[k] = pj.volume;
-    well_j[k] = pj.well;
+    well_j[k] = well_behaved(pj) ? 1.0 : 0.0;
   }
 
   // i's data, held in locals so that the lanes only read.

@@ -18,6 +18,7 @@
 #include "hydro/gizmo/gizmo_common.hpp"
 #include "hydro/gizmo/gizmo_flux.hpp"
 #include "hydro/gizmo/gizmo_flux_batch.hpp"
+#include "hydro/scheme_concept.hpp"
 #include "io/output_field.hpp"
 
 namespace arena::gizmo {
@@ -102,13 +103,11 @@ struct GizmoScheme {
                               PairShare& share_j) {
     flux_pair<Policy>(pi, pj, pair, params, &share_j);
   }
-  // The same for a chunk of partners at once (SIMD lanes); `sources` (force_source of each
-  // particle) and `shares` are indexed by particle.
-  using ForceSource = FluxSource;
-  static ForceSource force_source(const Part& p) { return flux_source(p); }
-  static void force_batch(Part& pi, const Part* parts, const ForceSource* sources, const ForcePairBatch& batch,
+  // The same for a chunk of partners at once (SIMD lanes), read in place from the particles (no
+  // ForceSource: the force loop packs none); `shares` are indexed by particle.
+  static void force_batch(Part& pi, const Part* parts, const NoSource*, const ForcePairBatch& batch,
                           const Params& params, PairShare* shares) {
-    flux_batch<Policy>(pi, parts, sources, batch, params, shares);
+    flux_batch<Policy>(pi, parts, batch, params, shares);
   }
   static void receive_pair(Part& p, PairShare& share) { receive_flux<Policy>(p, share); }
   // The conservative exchange also leaves inactive partners their share (the force loop's
