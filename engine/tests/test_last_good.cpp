@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "diagnostics/last_good.hpp"
@@ -76,6 +77,25 @@ TEST_P(LastGoodRows, AreTheRememberedParticlesFirstCopyWinning) {
 }
 
 INSTANTIATE_TEST_SUITE_P(WithAndWithoutGravity, LastGoodRows, ::testing::Bool());
+
+// A field fixed within a step (fields_fixed_in_step: the positions) keeps no row: its value in
+// the file is the particle's as it is now, which a step leaves as its drift made it; every other
+// field is still the remembered one.
+TEST(LastGood, FixedFieldsAreTheParticlesOwn) {
+  ASSERT_EQ(fields_fixed_in_step(), std::vector<std::string>{"Coordinates"});
+  std::vector<Part> parts;
+  for (int i = 0; i < 4; ++i) parts.push_back(particle(i + 1));
+  const std::vector<Part> start = parts;
+  LastGood<Part> last_good(snapshot_fields<S>(false), fields_fixed_in_step());
+  last_good.remember(parts, {0, 2});
+  parts[0].rho = 99, parts[2].v = {1, 1, 1};
+  parts[2].x = {0.5, 0.5, 0.5};  // not what a step does: shows where the file's positions come from
+  std::vector<Part> expected = start;
+  expected[2].x = parts[2].x;
+  auto data = snapshot(parts, false);
+  last_good.restore_into(data);
+  EXPECT_EQ(rows(data), rows(snapshot(expected, false)));
+}
 
 TEST(LastGood, RefusesASnapshotOfOtherFields) {
   std::vector<Part> parts{particle(1)};

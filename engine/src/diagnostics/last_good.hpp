@@ -5,11 +5,15 @@
 //
 // Memory: it keeps the snapshot's values (about 14 doubles per particle for the SPH schemes), not
 // copies of the particles (37 doubles for `du`): at the peak of a run where every particle is
-// active that is the difference between 116 and 304 bytes per particle.
+// active that is the difference between 116 and 304 bytes per particle. Fields that a step does
+// not change after that drift (the positions: only a drift moves a particle, and a step drifts
+// its active particles before they are remembered) keep no row: the particle's value is the
+// step's start (GIZMO's rows: 23 doubles, not 26).
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -21,9 +25,15 @@ namespace arena {
 template <class Part>
 class LastGood {
  public:
-  // `fields`: the snapshot's fields in its order (snapshot_fields in io/snapshot_fields.hpp).
-  explicit LastGood(std::vector<OutputField<Part>> fields) : fields_(std::move(fields)) {
-    for (const auto& field : fields_) width_ += static_cast<std::size_t>(field.components);
+  // `fields`: the snapshot's fields in its order (snapshot_fields in io/snapshot_fields.hpp);
+  // `fixed`: the names of those a step does not change once its active particles are drifted
+  // (fields_fixed_in_step in io/snapshot_fields.hpp), which are not remembered.
+  explicit LastGood(std::vector<OutputField<Part>> fields, const std::vector<std::string>& fixed = {})
+      : fields_(std::move(fields)) {
+    for (const auto& field : fields_) {
+      kept_.push_back(std::find(fixed.begin(), fixed.end(), field.name) == fixed.end());
+      if (kept_.back()) width_ += static_cast<std::size_t>(field.components);
+    }
   }
 
   void remember(const std::vector<Part>& parts, const std::vector<std::uint32_t>& active) {
@@ -64,6 +74,7 @@ class LastGood {
       auto& field = data.fields[f];
       if (field.name != fields_[f].name || !field.fill)
         throw std::logic_error("LastGood: snapshot field " + field.name + " is not the remembered one");
+      if (!kept_[f]) continue;  // the particles' values now are the step's start
       const auto c = static_cast<std::size_t>(field.components);
       field.fill = [this, now = std::move(field.fill), column, c](double* out) {
         now(out);
@@ -77,13 +88,15 @@ class LastGood {
  private:
   void record(std::size_t k, const Part& p) {
     double* out = values_.data() + k * width_;
-    for (const auto& field : fields_) {
-      field.get(p, out);
-      out += field.components;
-    }
+    for (std::size_t f = 0; f < fields_.size(); ++f)
+      if (kept_[f]) {
+        fields_[f].get(p, out);
+        out += fields_[f].components;
+      }
   }
 
   std::vector<OutputField<Part>> fields_;
+  std::vector<bool> kept_;              // per field: remembered (not fixed within a step)
   std::size_t width_ = 0;               // doubles per remembered particle
   std::vector<std::uint32_t> indices_;  // the remembered particles
   std::vector<double> values_;          // their rows, indices_.size() x width_

@@ -46,6 +46,10 @@ std::vector<OutputField<typename S::Part>> snapshot_fields(bool with_gravity) {
   return fields;
 }
 
+// The fields a step does not change once its active particles are drifted (the step's first
+// stage): the positions, which only a drift changes. LastGood keeps no rows of them.
+inline std::vector<std::string> fields_fixed_in_step() { return {"Coordinates"}; }
+
 template <Scheme S, kernels::Kernel K>
 SnapshotData snapshot_data(const std::vector<typename S::Part>& parts, double t, const Box& box,
                            const RunConfig& config, const std::map<std::string, std::string>& parameters,

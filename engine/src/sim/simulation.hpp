@@ -410,7 +410,7 @@ class Simulation {
   std::optional<GravityStage> gravity_;
   SnapshotSchedule schedule_;
   Statistics<S> statistics_;
-  LastGood<Part> last_good_{snapshot_fields<S>(config_.gravity)};
+  LastGood<Part> last_good_{snapshot_fields<S>(config_.gravity), fields_fixed_in_step()};
   RunSummary summary_;
   RunClock clock_;
   bool resumed_ = false;
