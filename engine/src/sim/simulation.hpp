@@ -288,7 +288,7 @@ class Simulation {
   void force_stage() {
     search_.refit(parts_, true);  // supports changed in the h solve; the partners' state for the force loop
     search_.choose_source(1.0, stepper_.active_count(), summary_);
-    if constexpr (S::has_gradient_loop) density_.gradient(parts_, search_, stepper_, summary_);
+    if constexpr (S::has_gradient_loop) density_.gradient(parts_, search_, stepper_, params_, summary_);
     force_.run(parts_, search_, stepper_, params_, summary_);
     if (gravity_) {
       const auto start = omp_get_wtime();
@@ -411,7 +411,7 @@ class Simulation {
   std::optional<GravityStage> gravity_;
   SnapshotSchedule schedule_;
   Statistics<S> statistics_;
-  LastGood<Part> last_good_{snapshot_fields<S>(config_.gravity)};
+  LastGood<Part> last_good_{snapshot_fields<S>(config_.gravity), fields_fixed_in_step()};
   RunSummary summary_;
   RunClock clock_;
   bool resumed_ = false;
