@@ -27,7 +27,6 @@ struct PartCore {
   TimeBin time_bin = 0;      // step of 2^(bin+1) ticks; 0 only at the initial evaluation
   TimeBin min_ngb_bin = 0;   // limiter (a): smallest active bin among force partners
   TimeBin max_ngb_bin = 0;   // largest bin among force partners: decides whether (b) must look
-  int wake_bin = 0;          // limiter (b): the smallest bin a neighbour asked for; 0 = none
 };
 
 }  // namespace arena

@@ -302,8 +302,8 @@ class ForceLoop {
     return pairs;
   }
 
-  // (A symmetric scheme without a ForceSource reads its partners in place: GIZMO.)
-  // The sources of every particle a symmetric pair can read: all of them while the lists are in
+  // The sources of every particle a symmetric pair can read (a scheme without a ForceSource,
+  // GIZMO, reads its partners in place): all of them while the lists are in
   // use (a quarter or more of the particles active), else those of the leaves that the active
   // leaves' symmetric walks hit (the walks for_block_particles makes again), since partners lie
   // in those leaves. Filling the 320-byte sources of all N took 9 % of a Sedov 32^3 MFM run
