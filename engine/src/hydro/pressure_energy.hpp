@@ -63,9 +63,8 @@ void density_pair(DensitySums& s, const Part& pi, const Part& pj, const DensityP
   s.P += pj.m * pj.u * pair.Wi.w;
   s.dP_dh += pj.m * pj.u * pair.Wi.dw_dh;
 }
-// Returns d P-bar / dh.
 template <class Part>
-double density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) {
+void density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) {
   sph::density_finish_common(p, s);
   p.P = s.P * (hydro_gamma - 1.0);
   const double dP_dh = s.dP_dh * (hydro_gamma - 1.0);
@@ -75,7 +74,6 @@ double density_finish(Part& p, const DensitySums& s, const DensityContext& ctx) 
     p.gradh_F = 0;
   else
     p.gradh_F = p.h / (3.0 * ctx.n) * dP_dh / (hydro_gamma - 1.0) / (1.0 + bracket);
-  return dP_dh;
 }
 
 template <class Part>
